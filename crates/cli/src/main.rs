@@ -3,7 +3,6 @@
 
 mod cmd;
 mod progress;
-mod threads;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -29,6 +29,11 @@ impl Bars {
         )
     }
 
+    /// A line for one model's training, fed by `learn`'s per-epoch reports.
+    pub fn epochs(&self, name: &str, epochs: u64) -> ProgressBar {
+        self.counter(name, epochs)
+    }
+
     /// A line for a stage whose length is not known.
     pub fn spinner(&self, msg: &str) -> ProgressBar {
         let bar = self.multi.add(ProgressBar::new_spinner());

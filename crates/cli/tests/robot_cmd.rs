@@ -4,13 +4,46 @@ use serde_json::Value;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
-fn shared_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
+/// `<repo root>/tests/fixtures/<rel>`: the reference data the repository carries.
+fn fixture(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/fixtures")
+        .join(rel)
 }
 
 fn pinocchio() -> Value {
-    let path = shared_dir().join("robots/baxter_pinocchio_vectors.json");
+    let path = fixture("pinocchio/baxter_vectors.json");
     serde_json::from_str(&std::fs::read_to_string(path).expect("vectors")).expect("json")
+}
+
+fn baxter_urdf() -> PathBuf {
+    fixture("robots/baxter.urdf")
+}
+
+/// Where the project's data folder sits beside the repository (`<repo root>/../shared`, which
+/// the fixtures were copied from), its copies must be the same; a bare clone checks nothing here.
+#[test]
+fn fixtures_equal_the_data_folder_copies_when_present() {
+    let folder = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
+    if !folder.is_dir() {
+        return;
+    }
+    for (rel, upstream) in [
+        (
+            "pinocchio/baxter_vectors.json",
+            "robots/baxter_pinocchio_vectors.json",
+        ),
+        ("robots/baxter.urdf", "robots/baxter.urdf"),
+    ] {
+        let path = folder.join(upstream);
+        let theirs =
+            std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+        assert!(
+            std::fs::read(fixture(rel)).expect("fixture") == theirs,
+            "tests/fixtures/{rel} differs from {}",
+            path.display()
+        );
+    }
 }
 
 fn foresight(args: &[&str]) -> Output {
@@ -79,7 +112,7 @@ fn zero_configuration_matches_pinocchio() {
 #[test]
 fn sample_with_dynamics_from_the_urdf() {
     let want = &pinocchio()["samples"][3];
-    let urdf = shared_dir().join("robots/baxter.urdf");
+    let urdf = baxter_urdf();
     let (q, v, a, tau) = (
         csv(&want["q"]),
         csv(&want["v"]),
@@ -156,7 +189,7 @@ fn bad_input_is_a_clear_error() {
         ],
         "/nonexistent.urdf",
     );
-    let urdf = shared_dir().join("robots/baxter.urdf");
+    let urdf = baxter_urdf();
     assert_fails_with(
         &[
             "robot",

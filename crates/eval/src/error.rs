@@ -15,11 +15,15 @@ pub enum EvalError {
     /// An experiment was asked to run on nothing, or with a meaningless option.
     #[error("{what}: invalid option {value}")]
     InvalidOption { what: &'static str, value: String },
-    /// A summary statistic could not be formed (e.g. fewer than two trajectories).
-    #[error("statistics of {field}: {source}")]
-    Stats {
-        field: String,
-        source: Box<sim::SimError>,
+    /// A summary statistic could not be formed (fewer than two values).
+    #[error("statistics of {field}: {len} values, at least 2 needed")]
+    Stats { field: String, len: usize },
+    /// A metric's inputs do not fit (too few achieved samples, other joints).
+    #[error("metric {what}: expected {expected}, got {got}")]
+    Metric {
+        what: &'static str,
+        expected: usize,
+        got: usize,
     },
     /// An experiment needs a model that was not given.
     #[error("{experiment} needs the `{model}` model")]
@@ -42,11 +46,26 @@ pub enum EvalError {
     },
     /// A learned model failed to produce feed-forward commands.
     #[error("{method}, trajectory {index}: feed-forward failed: {source}")]
-    Learn {
+    Deploy {
         method: String,
         index: usize,
+        source: Box<deploy::DeployError>,
+    },
+    /// Training a model failed.
+    #[error("training {method}: {source}")]
+    Learn {
+        method: String,
         source: Box<learn::LearnError>,
     },
+    /// The plant or its profile refused a call.
+    #[error("plant: {0}")]
+    Simulator(#[from] sim::SimError),
+    /// A trajectory could not be generated or checked.
+    #[error("trajectory: {0}")]
+    Trajectory(#[from] traj::TrajError),
+    /// Writing a file through the atomic writer failed.
+    #[error(transparent)]
+    Record(#[from] record::RecordError),
     /// Trajectory generation failed.
     #[error("generating {what}: {source}")]
     Traj {

@@ -1,7 +1,8 @@
 //! Evaluation: the paper's protocol on the simulated (or a real) arm.
 //!
-//! Metrics come from `sim::metrics`, `sim::settle` and `sim::stats` so calibration and
-//! evaluation measure the same thing: joint position and velocity error per point summed over
+//! The protocol's metrics ([`metrics`]), statistics ([`Stat`]) and the paper's numbers
+//! ([`paper`]) live here once, so calibration ([`calibrate`]) and evaluation measure the same
+//! thing: joint position and velocity error per point summed over
 //! joints (rad, rad/s), end-effector error per point (cm), extra time to settle (s), and the
 //! feed-forward runtime per trajectory (s), each as a mean with its 95% t-interval and the
 //! improvement over the baseline in percent.
@@ -12,13 +13,15 @@
 //! writer turns a [`Results`] and an [`ExampleData`] into `REPORT.md`, `results.json` and PNG
 //! figures, all written atomically, refusing non-finite numbers.
 
+pub mod calibrate;
 mod error;
 pub mod experiments;
 pub mod geometry;
-mod io;
+pub mod metrics;
 pub mod paper;
 mod report;
 mod results;
+pub mod schedule;
 mod stat;
 
 pub use error::EvalError;
@@ -33,4 +36,5 @@ pub use results::{
     Improvement, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results, RunInfo,
     SpeedRow,
 };
+pub use schedule::{train_all, Learned, Trained};
 pub use stat::{improvement_pct, Stat};

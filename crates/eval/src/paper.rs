@@ -2,15 +2,17 @@
 //! ours in the report. They were measured on a real Baxter; `ci95` is the half-width of the 95%
 //! confidence interval of the mean.
 
+//!
+//! This is the one copy of the paper's numbers: calibration ([`crate::calibrate`]) and the
+//! report read them from here.
+
+use crate::stat::Stat;
+
 /// A published mean with its 95% CI half-width (same unit as the column).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PaperStat {
-    pub mean: f64,
-    pub ci95: f64,
-}
+pub type PaperStat = Stat;
 
 const fn ps(mean: f64, ci95: f64) -> PaperStat {
-    PaperStat { mean, ci95 }
+    Stat { mean, ci95 }
 }
 
 /// One row of Tables I and II plus the runtime quoted in the text.
@@ -76,6 +78,9 @@ pub const METHODS: [PaperMethod; 5] = [
 
 /// Plain position mode's joint position error: mean and standard deviation (not a CI), rad.
 pub const POSITION_MODE_POS: (f64, f64) = (0.157, 0.082);
+
+/// The baseline row of Table I.
+pub const BASELINE: PaperMethod = METHODS[0];
 
 /// One row of Table III.
 #[derive(Clone, Copy, Debug, PartialEq)]

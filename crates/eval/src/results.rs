@@ -180,7 +180,7 @@ impl Finite for [f64; 3] {
 macro_rules! check_fields {
     ($s:expr, $path:expr, $($f:ident),+) => {{
         $( $s.$f.check(&format!("{}.{}", $path, stringify!($f)))?; )+
-        Ok(())
+        Ok::<(), EvalError>(())
     }};
 }
 

@@ -1,8 +1,38 @@
 //! Summary statistics of per-trajectory metrics: the mean with the half-width of its 95%
-//! confidence interval (Student's t, from `sim::stats`), and the improvement over a baseline.
+//! confidence interval (Student's t), as the paper reports them, and the improvement over a
+//! baseline. The one `{mean, ci95}` type of the workspace.
 
 use crate::EvalError;
 use serde::{Deserialize, Serialize};
+
+/// Two-sided 95 % quantiles t_{0.975, ν} for ν = 1 … 10 (exact to 4 decimals).
+const T975_SMALL: [f64; 10] = [
+    12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646, 2.3060, 2.2622, 2.2281,
+];
+
+/// The 0.975 quantile of Student's t with `dof` degrees of freedom (dof ≥ 1).
+///
+/// ν ≤ 10 uses a table; larger ν the Cornish–Fisher expansion around the normal quantile
+/// (Abramowitz & Stegun 26.7.5), accurate to better than 1e-4 there.
+pub fn t_quantile_975(dof: usize) -> f64 {
+    if dof == 0 {
+        return f64::INFINITY;
+    }
+    if dof <= T975_SMALL.len() {
+        return T975_SMALL[dof - 1];
+    }
+    let z: f64 = 1.959_963_984_540_054;
+    let n = dof as f64;
+    let z3 = z.powi(3);
+    let z5 = z.powi(5);
+    let z7 = z.powi(7);
+    let z9 = z.powi(9);
+    let g1 = (z3 + z) / 4.0;
+    let g2 = (5.0 * z5 + 16.0 * z3 + 3.0 * z) / 96.0;
+    let g3 = (3.0 * z7 + 19.0 * z5 + 17.0 * z3 - 15.0 * z) / 384.0;
+    let g4 = (79.0 * z9 + 776.0 * z7 + 1482.0 * z5 - 1920.0 * z3 - 945.0 * z) / 92160.0;
+    z + g1 / n + g2 / (n * n) + g3 / n.powi(3) + g4 / n.powi(4)
+}
 
 /// Mean of a per-trajectory metric and the half-width of its 95% CI (same unit as the metric).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -12,8 +42,9 @@ pub struct Stat {
 }
 
 impl Stat {
-    /// Mean and t-based 95% CI half-width of `samples` (`sim::stats::mean_ci95`); `field`
-    /// names the metric in errors. Fewer than two samples or a non-finite one is an error.
+    /// Mean of `samples` and the half-width of its 95 % confidence interval, `t · s / √n` with
+    /// the sample standard deviation s; `field` names the metric in errors. Fewer than two
+    /// samples or a non-finite one is an error.
     pub fn of(field: &str, samples: &[f64]) -> Result<Stat, EvalError> {
         if let Some(&value) = samples.iter().find(|v| !v.is_finite()) {
             return Err(EvalError::NonFinite {
@@ -21,10 +52,16 @@ impl Stat {
                 value,
             });
         }
-        let (mean, ci95) = sim::stats::mean_ci95(samples).map_err(|source| EvalError::Stats {
-            field: field.to_string(),
-            source: Box::new(source),
-        })?;
+        if samples.len() < 2 {
+            return Err(EvalError::Stats {
+                field: field.to_string(),
+                len: samples.len(),
+            });
+        }
+        let n = samples.len() as f64;
+        let mean = samples.iter().sum::<f64>() / n;
+        let var = samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        let ci95 = t_quantile_975(samples.len() - 1) * (var / n).sqrt();
         Ok(Stat { mean, ci95 })
     }
 }
@@ -38,6 +75,25 @@ pub fn improvement_pct(baseline: f64, method: f64) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn t_quantiles_match_tables() {
+        // scipy.stats.t.ppf(0.975, ν)
+        for (dof, t) in [
+            (9, 2.262157),
+            (11, 2.200985),
+            (19, 2.093024),
+            (29, 2.045230),
+            (99, 1.984217),
+            (1000, 1.962339),
+        ] {
+            assert!(
+                (t_quantile_975(dof) - t).abs() < 2e-4,
+                "dof {dof}: {}",
+                t_quantile_975(dof)
+            );
+        }
+    }
 
     #[test]
     fn stat_uses_the_t_interval() {

@@ -1,6 +1,6 @@
 //! The experiments on the real plant, with no learned model (those need trained files and are
 //! covered by the CLI's end-to-end test): the baseline numbers must be exactly what
-//! `sim`'s calibration protocol measures on the same motions and seed, and results must not
+//! the calibration protocol measures on the same motions and seed, and results must not
 //! depend on the number of threads.
 
 use eval::{improvement_pct, main_table, EvalError, Methods, Scale, Setup};
@@ -18,7 +18,7 @@ fn baseline_matches_the_calibration_protocol_and_threads_do_not_matter() {
         seed: SEED,
         progress: &quiet,
     };
-    let motions = sim::calibrate::eval_motions(&profile, 4, 1.0, SEED).unwrap();
+    let motions = eval::calibrate::eval_motions(&profile, 4, 1.0, SEED).unwrap();
     let pool = |n| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
@@ -34,13 +34,13 @@ fn baseline_matches_the_calibration_protocol_and_threads_do_not_matter() {
     assert_eq!(one, three, "results depend on the thread count");
     assert_eq!(one.keys().collect::<Vec<_>>(), ["baseline", "position"]);
 
-    // Independent path: sim's own collection and figures (calibrate's code).
+    // Independent path: sim's own collection and calibration's figures.
     for (key, mode) in [
         ("baseline", Mode::PositionWId),
         ("position", Mode::Position),
     ] {
         let recs = sim::collect(&profile, &motions, mode, 0.0, SEED, |_| {}).unwrap();
-        let f = sim::calibrate::figures(&profile, &recs).unwrap();
+        let f = eval::calibrate::figures(&profile, &recs).unwrap();
         let m = &one[key];
         for (ours, theirs) in [
             (m.pos, f.pos),
@@ -100,20 +100,25 @@ fn experiments_that_need_fin_dwh_say_so_and_bad_scales_are_rejected() {
 /// An FC network that outputs exactly its input's next point [θ(t+1), θ̇(t+1)] (window columns
 /// 21..35 for 7 joints): each value is split into its positive and negative parts by the first
 /// ReLU layer, passed through the second, and recombined by the output layer.
-fn identity_fc(joints: Vec<String>, dt: f64) -> learn::ModelFile {
+fn identity_fc(joints: Vec<String>, dt: f64) -> deploy::ModelFile {
     let n = joints.len();
     let (i, o) = (6 * n, 2 * n);
     // Models predict a residual over the window's next point, so all-zero weights command
     // the desired trajectory itself.
-    let mut params = learn::Params::init(&learn::Arch::Fc.specs(n), 0);
+    let mut params = learn::init::init(&deploy::Arch::Fc.specs(n), 0);
     for p in &mut params.list {
         p.data.iter_mut().for_each(|v| *v = 0.0);
     }
-    learn::ModelFile {
-        arch: learn::Arch::Fc,
+    let arm = robot::Model::baxter_left();
+    deploy::ModelFile {
+        arch: deploy::Arch::Fc,
+        robot: deploy::RobotInfo {
+            name: arm.name().into(),
+            limits: arm.limits().to_vec(),
+        },
         joints,
         dt,
-        norm: learn::Norm {
+        norm: deploy::Norm {
             in_mean: vec![0.0; i],
             in_std: vec![1.0; i],
             out_mean: vec![0.0; o],
@@ -133,7 +138,7 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
         seed: SEED,
         progress: &quiet,
     };
-    let motions = sim::calibrate::eval_motions(&profile, 3, 1.0, SEED).unwrap();
+    let motions = eval::calibrate::eval_motions(&profile, 3, 1.0, SEED).unwrap();
     let model = identity_fc(motions[0].traj.joints.clone(), motions[0].traj.dt);
     let methods = Methods {
         fc: Some(&model),
@@ -184,8 +189,8 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
             )
             .unwrap()
             .recording;
-        pos.push(sim::metrics::pos_error(&m.traj, &rec.achieved).unwrap());
-        eef.push(sim::metrics::eef_error_cm(&arm, &mut data, &m.traj, &rec.achieved).unwrap());
+        pos.push(eval::metrics::pos_error(&m.traj, &rec.achieved).unwrap());
+        eef.push(eval::metrics::eef_error_cm(&arm, &mut data, &m.traj, &rec.achieved).unwrap());
     }
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     // f32 network arithmetic perturbs the commands by ~1e-7 rad, which the 14-bit sensors and
@@ -220,7 +225,7 @@ fn pregrasp_boxes_sit_just_beyond_the_desired_goal() {
         seed: SEED,
         progress: &quiet,
     };
-    let motions = sim::calibrate::eval_motions(&profile, 1, 1.0, SEED).unwrap();
+    let motions = eval::calibrate::eval_motions(&profile, 1, 1.0, SEED).unwrap();
     let model = identity_fc(motions[0].traj.joints.clone(), motions[0].traj.dt);
     let methods = Methods {
         fin_dwh: Some(&model),

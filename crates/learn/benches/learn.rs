@@ -10,8 +10,9 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use learn::data::window;
-use learn::{deploy, train, Arch, ModelFile, Norm, Params, RunOptions, TrainConfig};
+use deploy::window::window;
+use deploy::{Arch, ModelFile, Norm};
+use learn::{train, RunOptions, TrainConfig};
 use std::time::Instant;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -49,10 +50,11 @@ fn fin_dwh() -> ModelFile {
     };
     let model = |arch: Arch, fin: Option<Box<ModelFile>>| ModelFile {
         arch,
+        robot: common::robot(),
         joints: common::joints(),
         dt: common::DT,
         norm: norm(42, 14),
-        params: Params::init(&arch.specs(7), 1),
+        params: learn::init::init(&arch.specs(7), 1),
         fin,
         train: None,
     };

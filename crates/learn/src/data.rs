@@ -14,7 +14,7 @@
 //!
 //! **Residual targets.** Every model predicts its target *relative to the window's own next
 //! point*: the stored target is `[θ, θ̇](t+1)` of the destination minus `[θ, θ̇](t+1)` of the
-//! window ([`NEXT`]), and inference adds that point back ([`crate::deploy::Net::step`]). This
+//! window (`deploy::window::NEXT`), and inference adds that point back (`deploy::Net::step`). This
 //! skip connection has no parameters, so the architectures and parameter counts stay the
 //! paper's; it goes beyond the paper because an inverse model's correction (mrad) is tiny next
 //! to the absolute positions (rad): learned absolutely, a standardised error of 1e-2 is still
@@ -24,13 +24,12 @@
 //! linear G1 block can recombine with the desired state it also sees.
 
 use crate::error::LearnError;
-use nalgebra::DMatrix;
+use deploy::window::window;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use record::{Dataset, Recording};
 use sha2::{Digest, Sha256};
-use sim::{Dataset, Recording};
-use traj::Trajectory;
 
 /// Which mapping a model learns.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,70 +51,6 @@ pub struct Pairs {
     pub len: usize,
 }
 
-/// Offset of `[θ(t+1), θ̇(t+1)]` in a window, in units of N: the base the residual targets are
-/// measured from (elements `NEXT·N .. (NEXT+2)·N`).
-pub const NEXT: usize = 3;
-
-/// Writes the 6N-element window of `(pos, vel, acc)` at step `t` into `out`.
-pub fn window(
-    pos: &DMatrix<f64>,
-    vel: &DMatrix<f64>,
-    acc: &DMatrix<f64>,
-    t: usize,
-    out: &mut [f64],
-) {
-    let n = pos.ncols();
-    for (k, (m, s)) in [
-        (pos, t),
-        (vel, t),
-        (acc, t),
-        (pos, t + 1),
-        (vel, t + 1),
-        (acc, t + 1),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        for j in 0..n {
-            out[k * n + j] = m[(s, j)];
-        }
-    }
-}
-
-/// Checks that every value of `m`'s first `rows` rows is finite.
-fn finite(m: &DMatrix<f64>, rows: usize, what: &str) -> Result<(), LearnError> {
-    for r in 0..rows {
-        for c in 0..m.ncols() {
-            if !m[(r, c)].is_finite() {
-                return Err(LearnError::NonFinite {
-                    what: what.into(),
-                    row: r,
-                    col: c,
-                });
-            }
-        }
-    }
-    Ok(())
-}
-
-fn check_traj(tr: &Trajectory, rows: usize, n: usize, what: &str) -> Result<(), LearnError> {
-    if tr.dof() != n || tr.pos.ncols() != n || tr.vel.ncols() != n || tr.acc.ncols() != n {
-        return Err(LearnError::Data(format!(
-            "{what}: {} joints, expected {n}",
-            tr.dof()
-        )));
-    }
-    if tr.pos.nrows() < rows || tr.vel.nrows() < rows || tr.acc.nrows() < rows {
-        return Err(LearnError::Data(format!(
-            "{what}: {} samples, need {rows}",
-            tr.pos.nrows().min(tr.vel.nrows()).min(tr.acc.nrows())
-        )));
-    }
-    finite(&tr.pos, rows, &format!("{what}.pos"))?;
-    finite(&tr.vel, rows, &format!("{what}.vel"))?;
-    finite(&tr.acc, rows, &format!("{what}.acc"))
-}
-
 /// The training pairs of one recording (`index` names it in errors).
 pub fn pairs(rec: &Recording, dir: Direction, index: usize) -> Result<Pairs, LearnError> {
     let n = rec.desired.dof();
@@ -125,8 +60,17 @@ pub fn pairs(rec: &Recording, dir: Direction, index: usize) -> Result<Pairs, Lea
             "record {index}: {t_len} samples, need 2"
         )));
     }
-    check_traj(&rec.command, t_len, n, &format!("record {index} command"))?;
-    check_traj(&rec.achieved, t_len, n, &format!("record {index} achieved"))?;
+    for (what, tr) in [("command", &rec.command), ("achieved", &rec.achieved)] {
+        tr.validate()
+            .map_err(|e| LearnError::Data(format!("record {index} {what}: {e}")))?;
+        if tr.dof() != n || tr.len() < t_len {
+            return Err(LearnError::Data(format!(
+                "record {index} {what}: {} samples of {} joints, need {t_len} of {n}",
+                tr.len(),
+                tr.dof()
+            )));
+        }
+    }
     let (src, dst) = match dir {
         Direction::Forward => (&rec.command, &rec.achieved),
         Direction::Inverse => (&rec.achieved, &rec.command),
@@ -150,8 +94,9 @@ pub fn pairs(rec: &Recording, dir: Direction, index: usize) -> Result<Pairs, Lea
     Ok(Pairs { x, y, len })
 }
 
-/// Record indices split by trajectory into (train, validation); at least one of each when
-/// there are two or more records. Deterministic for a seed.
+/// Record indices split by trajectory into (train, validation): `round(records · val_frac)`
+/// held out, but at least one of each when there are two or more records (early stopping
+/// needs a validation trajectory). Deterministic for a seed.
 pub fn split(records: usize, val_frac: f64, seed: u64) -> (Vec<usize>, Vec<usize>) {
     let mut idx: Vec<usize> = (0..records).collect();
     idx.shuffle(&mut ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_5911_7000));

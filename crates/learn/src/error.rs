@@ -1,41 +1,36 @@
-//! Typed errors of the learning crate.
+//! Typed errors of the training crate.
 
 use std::path::PathBuf;
 
-/// Everything that can go wrong while building data, training, saving or running a model.
+/// Everything that can go wrong while building data, training or checkpointing.
 #[derive(Debug, thiserror::Error)]
 pub enum LearnError {
     /// An error inside candle (shapes, dtypes, the custom op).
     #[error("tensor operation failed: {0}")]
     Candle(#[from] candle_core::Error),
-    /// The Savitzky–Golay filter refused its input.
-    #[error("filter: {0}")]
-    Traj(#[from] traj::TrajError),
-    /// A file could not be read or written.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// A model or checkpoint file is malformed.
-    #[error("{path}: {what}")]
+    /// The model file or the inference side refused something.
+    #[error(transparent)]
+    Deploy(#[from] deploy::DeployError),
+    /// Reading or writing a file failed, or a file is of the wrong kind.
+    #[error(transparent)]
+    Record(#[from] record::RecordError),
+    /// A checkpoint file is malformed.
+    #[error("{}: {what}", path.display())]
     BadFile {
         /// The file.
         path: PathBuf,
         /// What is wrong with it.
         what: String,
     },
-    /// A tensor the architecture needs is missing or has the wrong shape.
-    #[error("parameter `{name}`: {what}")]
-    Param {
-        /// Tensor name, e.g. `branch1.G1.b_coeff`.
-        name: String,
-        /// What is wrong.
+    /// A checkpoint belongs to another run.
+    #[error("{}: {what}; delete it or train without --resume", path.display())]
+    ResumeMismatch {
+        /// The checkpoint.
+        path: PathBuf,
+        /// Which options differ, old → new.
         what: String,
     },
-    /// The data cannot train or feed this model.
+    /// The data cannot train this model.
     #[error("data: {0}")]
     Data(String),
     /// A value that must be finite is not.
@@ -49,7 +44,7 @@ pub enum LearnError {
         col: usize,
     },
     /// A training option is out of range.
-    #[error("config: {0}")]
+    #[error("training option: {0}")]
     Config(String),
     /// Training diverged (loss became NaN or infinite).
     #[error("training diverged at epoch {epoch}: loss {loss}")]
@@ -59,13 +54,4 @@ pub enum LearnError {
         /// The offending loss.
         loss: f64,
     },
-}
-
-impl LearnError {
-    pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> Self {
-        LearnError::Io {
-            path: path.to_path_buf(),
-            source,
-        }
-    }
 }

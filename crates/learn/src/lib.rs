@@ -1,36 +1,28 @@
-//! Learning the feed-forward models of Pavlichenko & Behnke (IRC 2021) for flexible-joint arms.
+//! Training the feed-forward models of Pavlichenko & Behnke (IRC 2021) for flexible-joint arms.
+//! Training only: the model file and inference live in `deploy`, which this crate writes.
 //!
 //! - [`lti`]: dynoNet's MIMO transfer-function layer, plain-Rust kernels and a candle op with an
 //!   analytic backward pass;
-//! - [`arch`]: the five architectures (FC, RNN, DWH, FIN, FIN-DWH), their tensor names/shapes
-//!   and parameter counts;
-//! - [`data`], [`norm`], [`batch`]: windows, hindsight relabelling, standardisation, minibatches;
-//! - [`train`]: Adam with L2, early stopping, checkpoints, resume;
-//! - [`model_file`]: safetensors files with dynoNet/PyTorch names and metadata;
-//! - [`deploy`] and [`feedforward`]: allocation-free inference without candle, streaming, and
-//!   desired trajectory → filtered, limit-checked commands.
+//! - [`nets`]: the five architectures as candle graphs, built from `deploy::arch`'s layer
+//!   table. candle-nn is not used: its `Linear` would need a `VarMap` naming layer of its own
+//!   beside the dynoNet names the model file keeps, for a 15-line layer;
+//! - [`data`], [`batch`]: windows, hindsight relabelling, the split, minibatches;
+//! - [`config`]: the training options; [`init`]: seeded initial weights;
+//! - [`train`]: Adam with L2, early stopping, checkpoints ([`checkpoint`]), resume.
 
-pub mod arch;
 pub mod batch;
 pub mod checkpoint;
+pub mod config;
 pub mod data;
-pub mod deploy;
 pub mod error;
-pub mod feedforward;
-mod fsutil;
+pub mod init;
 pub mod lti;
-pub mod model_file;
 pub mod nets;
-pub mod norm;
 pub mod optim;
-pub mod params;
+pub mod threads;
 pub mod train;
 
-pub use arch::Arch;
+pub use config::TrainConfig;
 pub use error::LearnError;
-pub use feedforward::{commands_raw, feedforward, ClampReport};
-pub use model_file::{ModelFile, TrainInfo};
 pub use nets::Graph;
-pub use norm::Norm;
-pub use params::{Param, Params};
-pub use train::{train, RunOptions, TrainConfig};
+pub use train::{fit, prepare, resume, train, Epoch, Prepared, ProgressFn, RunOptions};

@@ -1,18 +1,17 @@
 //! The five models as candle graphs (training and reference forward).
 //!
 //! Networks work in standardised units: the caller standardises inputs and de-standardises
-//! outputs with the model's [`crate::Norm`]. MLPs take (points, 6N) or (batch, time, 6N);
+//! outputs with the model's `deploy::Norm`. MLPs take (points, 6N) or (batch, time, 6N);
 //! sequence models take (batch, time, 6N) and start every sequence from rest (zero LTI state,
 //! zero RNN hidden state). FIN inside FIN-DWH receives the FIN-DWH-standardised input mapped
 //! into FIN's own standardisation by a fixed per-channel affine map, and its standardised
 //! output is appended to the input (56 channels for N = 7).
 
-use crate::arch::{Arch, FIN_PREFIX, LTI_NA, LTI_NB, LTI_NK};
 use crate::error::LearnError;
 use crate::lti::LtiOp;
-use crate::model_file::ModelFile;
-use crate::params::{Param, Params};
 use candle_core::{DType, Device, Result as CResult, Tensor, Var, D};
+use deploy::arch::{branch, FIN_PREFIX, LTI_NA, LTI_NB, LTI_NK};
+use deploy::{Arch, Layout, ModelFile, Param, Params};
 
 struct Linear {
     w: Tensor,
@@ -152,8 +151,9 @@ impl Builder<'_> {
         Ok(t)
     }
 
-    fn mlp(&mut self, prefix: &str, layers: usize) -> Result<Mlp, LearnError> {
-        let layers = (0..layers)
+    /// An MLP with the widths `widths` (one Linear per consecutive pair).
+    fn mlp(&mut self, prefix: &str, widths: &[usize]) -> Result<Mlp, LearnError> {
+        let layers = (0..widths.len() - 1)
             .map(|k| {
                 Ok(Linear {
                     w: self.tensor(&format!("{prefix}.{}.weight", 2 * k))?,
@@ -171,12 +171,13 @@ impl Builder<'_> {
         })
     }
 
-    fn dwh(&mut self) -> Result<Dwh, LearnError> {
+    fn dwh(&mut self, f: &[usize]) -> Result<Dwh, LearnError> {
         let mut branch = |k: usize| -> Result<Branch, LearnError> {
+            let b = branch(k);
             Ok(Branch {
-                g1: self.lti(&format!("branch{k}.G1"))?,
-                f: self.mlp(&format!("branch{k}.F.net"), 2)?,
-                g2: self.lti(&format!("branch{k}.G2"))?,
+                g1: self.lti(&format!("{b}.G1"))?,
+                f: self.mlp(&format!("{b}.F.net"), f)?,
+                g2: self.lti(&format!("{b}.G2"))?,
             })
         };
         Ok(Dwh {
@@ -189,7 +190,8 @@ impl Graph {
     /// The graph of `model` in `dtype`. Its own tensors become trainable variables; the FIN
     /// inside a FIN-DWH does too only when `train_fin` (the unfrozen ablation).
     pub fn new(model: &ModelFile, dtype: DType, train_fin: bool) -> Result<Graph, LearnError> {
-        model.params.select(&model.arch.specs(model.joints.len()))?;
+        let n = model.joints.len();
+        model.params.check(&model.arch.specs(n))?;
         let mut vars = Vec::new();
         let mut b = Builder {
             params: &model.params,
@@ -198,20 +200,23 @@ impl Graph {
             trainable: true,
             vars: &mut vars,
         };
-        let body = match model.arch {
-            Arch::Fc | Arch::Fin => Body::Mlp(b.mlp("net", 3)?),
-            Arch::Rnn => Body::Rnn(Rnn {
-                out: b.mlp("out.net", 3)?,
-                hidden: b.mlp("hidden.net", 2)?,
-                h: 2 * model.joints.len(),
+        let body = match (model.arch, model.arch.layout(n)) {
+            (_, Layout::Mlp { net }) => Body::Mlp(b.mlp("net", &net)?),
+            (_, Layout::Rnn { out, hidden }) => Body::Rnn(Rnn {
+                out: b.mlp("out.net", &out)?,
+                hidden: b.mlp("hidden.net", &hidden)?,
+                h: hidden[hidden.len() - 1],
             }),
-            Arch::Dwh => Body::Dwh(b.dwh()?),
-            Arch::FinDwh => {
-                let dwh = b.dwh()?;
-                let fin = model.fin.as_deref().ok_or_else(|| LearnError::Param {
-                    name: FIN_PREFIX.into(),
-                    what: "a FIN-DWH model needs its FIN".into(),
-                })?;
+            (Arch::FinDwh, Layout::Dwh { f, .. }) => {
+                let dwh = b.dwh(&f)?;
+                let fin = model
+                    .fin
+                    .as_deref()
+                    .ok_or_else(|| deploy::DeployError::Param {
+                        name: FIN_PREFIX.into(),
+                        what: "a FIN-DWH model needs its FIN".into(),
+                    })?;
+                let fin_layout = fin.arch.layout(n);
                 let mut fb = Builder {
                     params: &fin.params,
                     prefix: FIN_PREFIX,
@@ -219,16 +224,18 @@ impl Graph {
                     trainable: train_fin,
                     vars: &mut vars,
                 };
-                let fin_mlp = fb.mlp("net", 3)?;
+                let (prefix, widths) = fin_layout.mlps().swap_remove(0);
+                let fin_mlp = fb.mlp(&prefix, widths)?;
                 let (scale, shift) = model.norm.input_map_into(&fin.norm);
-                let n = scale.len();
+                let k = scale.len();
                 Body::FinDwh {
                     fin: fin_mlp,
-                    scale: Tensor::from_vec(scale, n, &Device::Cpu)?.to_dtype(dtype)?,
-                    shift: Tensor::from_vec(shift, n, &Device::Cpu)?.to_dtype(dtype)?,
+                    scale: Tensor::from_vec(scale, k, &Device::Cpu)?.to_dtype(dtype)?,
+                    shift: Tensor::from_vec(shift, k, &Device::Cpu)?.to_dtype(dtype)?,
                     dwh,
                 }
             }
+            (_, Layout::Dwh { f, .. }) => Body::Dwh(b.dwh(&f)?),
         };
         Ok(Graph {
             arch: model.arch,

@@ -1,5 +1,9 @@
 //! Training: data preparation, the epoch loop with Adam, early stopping on a held-out set of
-//! trajectories, per-epoch checkpoints, the loss-curve CSV and the progress bar.
+//! trajectories, per-epoch checkpoints, the loss-curve CSV and progress reports.
+//!
+//! In three steps: [`prepare`] (pairs, split, standardisation, initial weights, FIN features),
+//! [`resume`] (the checkpoint of an interrupted run, when asked for and it matches) and [`fit`]
+//! (the epoch loop); [`train`] runs them in order, training FIN-DWH's FIN first when needed.
 //!
 //! - Loss: MSE in standardised units, plus `l2·Σ w²` over all trainable tensors (see
 //!   [`crate::optim`]). The logged losses are the MSE alone.
@@ -13,134 +17,76 @@
 //!   per trajectory. `train_fin` (an ablation only) trains it jointly instead.
 //! - Determinism: weights come from a ChaCha8 stream seeded by `seed`, and each epoch's shuffle
 //!   from a stream seeded by (`seed`, epoch). Every kernel runs on the calling thread except
-//!   candle's matmul, whose thread count follows `RAYON_NUM_THREADS`; the gemm it calls splits
-//!   work over output blocks only, so results do not depend on that count (tested). Set
-//!   `RAYON_NUM_THREADS=1` for speed with these small tensors and train several models on
-//!   separate threads instead: [`train`] shares no state between calls.
+//!   candle's matmul, whose thread count follows `RAYON_NUM_THREADS` (candle has no other
+//!   knob; see [`crate::threads`]); the gemm it calls splits work over output blocks only, so
+//!   results do not depend on that count (tested). [`train`] shares no state between calls,
+//!   so several models train side by side on separate threads.
 //! - The LTI coefficients are unconstrained (as in dynoNet). A non-finite loss stops training
 //!   with [`LearnError::Diverged`]; the kept weights' count of unstable filter pairs is recorded
 //!   in [`TrainInfo::unstable_lti_pairs`].
 //! - Files next to `out`: `<out>.ckpt` (checkpoint after every epoch; resuming a finished run
 //!   with a larger `epochs` continues it, unless early stopping had ended it) and
 //!   `<out stem>.loss.csv` (`epoch,train_mse,val_mse,seconds`, rewritten atomically each epoch).
+//!   All three paths are checked before the first epoch. The library prints nothing: progress
+//!   goes to [`RunOptions::progress`].
 
-use crate::arch::{Arch, FIN_PREFIX};
 use crate::batch::{Batch, Seq, Set};
 use crate::checkpoint::{Checkpoint, State};
-use crate::data::{self, Direction};
+use crate::config::TrainConfig;
+use crate::data::{self, Direction, Pairs};
 use crate::error::LearnError;
-use crate::fsutil::write_atomic;
-use crate::model_file::{ModelFile, TrainInfo};
+use crate::init::init;
 use crate::nets::Graph;
-use crate::norm::Norm;
 use crate::optim::Adam;
-use crate::params::{Param, Params};
 use candle_core::{DType, Tensor};
-use indicatif::{ProgressBar, ProgressStyle};
+use deploy::arch::FIN_PREFIX;
+use deploy::{Arch, ModelFile, Norm, Param, Params, RobotInfo, TrainInfo};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
-use sim::Dataset;
+use record::Dataset;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
-/// Options of one training run (stored in the model file).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TrainConfig {
-    /// Maximum number of epochs.
+/// One epoch's report to a progress callback.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Epoch {
+    /// The model being trained.
+    pub arch: Arch,
+    /// Epochs completed so far (this one included).
+    pub done: usize,
+    /// The epoch cap.
     pub epochs: usize,
-    /// Adam step size.
-    pub lr: f64,
-    /// Minibatch size: points (FC, FIN) or trajectories (RNN, DWH, FIN-DWH).
-    pub batch: usize,
-    /// L2 weight: the loss is MSE + l2·Σ w².
-    pub l2: f64,
-    /// Fraction of trajectories held out for validation.
-    pub val_frac: f64,
-    /// Epochs without a better validation loss before stopping.
-    pub patience: usize,
-    /// Seed of initialisation, split and shuffling.
-    pub seed: u64,
-    /// FIN-DWH ablation: train the FIN jointly instead of keeping it frozen.
-    pub train_fin: bool,
+    /// Mean training MSE of this epoch (standardised units).
+    pub train_mse: f64,
+    /// Validation MSE of this epoch.
+    pub val_mse: f64,
+    /// Lowest validation MSE so far.
+    pub best_val: f64,
+    /// Whether early stopping ends the run after this epoch.
+    pub stopped: bool,
 }
 
-impl TrainConfig {
-    /// The paper's learning rate and minibatch for `arch`, with this crate's stopping rule.
-    pub fn paper(arch: Arch) -> TrainConfig {
-        TrainConfig {
-            epochs: if arch.is_sequence() { 400 } else { 60 },
-            lr: arch.paper_lr(),
-            batch: arch.paper_batch(),
-            l2: 1e-5,
-            val_frac: 0.1,
-            patience: if arch.is_sequence() { 30 } else { 8 },
-            seed: 0,
-            train_fin: false,
-        }
-    }
-
-    /// A budgeted run that still converges on a 45-minute dataset in minutes: the paper's
-    /// minibatches and epoch caps, but the sequence models (whose epochs hold only ~20
-    /// minibatches) at lr 3e-3 instead of the paper's 1e-4/1.5e-4, with patience 15 instead of
-    /// 30 (on the 45-minute set early stopping ends them after about 120–300 epochs). FC and FIN
-    /// are the paper's. A deviation from the paper's lr, for compute budgets; measured in
-    /// BENCHMARKS.md.
-    pub fn fast(arch: Arch) -> TrainConfig {
-        let paper = TrainConfig::paper(arch);
-        if !arch.is_sequence() {
-            return paper;
-        }
-        TrainConfig {
-            lr: 3e-3,
-            patience: 15,
-            ..paper
-        }
-    }
-
-    /// A short run for smoke tests and `--quick`: few epochs at a 10× learning rate.
-    pub fn quick(arch: Arch) -> TrainConfig {
-        TrainConfig {
-            epochs: if arch.is_sequence() { 40 } else { 4 },
-            lr: 10.0 * arch.paper_lr(),
-            patience: 5,
-            ..TrainConfig::paper(arch)
-        }
-    }
-
-    fn check(&self) -> Result<(), LearnError> {
-        let bad = |w: String| Err(LearnError::Config(w));
-        if self.epochs == 0 || self.batch == 0 {
-            return bad(format!(
-                "epochs {} and batch {} must be positive",
-                self.epochs, self.batch
-            ));
-        }
-        if !(self.lr.is_finite() && self.lr > 0.0) {
-            return bad(format!("lr {} must be positive", self.lr));
-        }
-        if !(self.l2.is_finite() && self.l2 >= 0.0) {
-            return bad(format!("l2 {} must be non-negative", self.l2));
-        }
-        if !(0.0..1.0).contains(&self.val_frac) {
-            return bad(format!("val_frac {} must be in [0, 1)", self.val_frac));
-        }
-        Ok(())
-    }
-}
+/// A progress callback, called after every epoch from the training thread.
+pub type ProgressFn = Arc<dyn Fn(&Epoch) + Send + Sync>;
 
 /// How a run reports and restarts.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Default)]
 pub struct RunOptions {
-    /// Show a progress bar (epoch, train and validation loss) on stderr.
-    pub progress: bool,
-    /// Report into this bar instead (e.g. one of an `indicatif::MultiProgress`, when several
-    /// models train in parallel); its length, position and message are set, its style is
-    /// left alone. Overrides `progress`.
-    pub bar: Option<ProgressBar>,
+    /// Called after every epoch (the CLI draws its bar from it).
+    pub progress: Option<ProgressFn>,
     /// Continue from `<out>.ckpt` when it exists (its options must match, except `epochs`).
     pub resume: bool,
+}
+
+impl std::fmt::Debug for RunOptions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RunOptions")
+            .field("progress", &self.progress.is_some())
+            .field("resume", &self.resume)
+            .finish()
+    }
 }
 
 /// `out` with its extension replaced by `ext` (e.g. `m.safetensors` → `m.loss.csv`).
@@ -154,19 +100,17 @@ fn checkpoint_path(out: &Path) -> PathBuf {
     PathBuf::from(s)
 }
 
-/// Standardised f32 sequences of the given records.
-fn standardise(pairs: &[&data::Pairs], norm: &Norm) -> Vec<Seq> {
+/// Standardised f32 sequences, consuming the physical pairs (standardised in place).
+fn standardise(pairs: Vec<Pairs>, norm: &Norm) -> Vec<Seq> {
     let (ni, no) = (norm.in_mean.len(), norm.out_mean.len());
     pairs
-        .iter()
-        .map(|p| {
-            let mut x = p.x.clone();
-            let mut y = p.y.clone();
-            x.chunks_exact_mut(ni).for_each(|r| norm.input(r));
-            y.chunks_exact_mut(no).for_each(|r| norm.output(r));
+        .into_iter()
+        .map(|mut p| {
+            p.x.chunks_exact_mut(ni).for_each(|r| norm.input(r));
+            p.y.chunks_exact_mut(no).for_each(|r| norm.output(r));
             Seq {
-                x: x.into_iter().map(|v| v as f32).collect(),
-                y: y.into_iter().map(|v| v as f32).collect(),
+                x: p.x.iter().map(|&v| v as f32).collect(),
+                y: p.y.iter().map(|&v| v as f32).collect(),
                 len: p.len,
             }
         })
@@ -195,28 +139,38 @@ fn mse(pred: &Tensor, b: &Batch, no: usize) -> candle_core::Result<Tensor> {
     d.sum_all()? / (b.rows * no) as f64
 }
 
-/// Everything one run needs, prepared once.
-struct Run<'a> {
-    net: Graph,
+/// Everything a run needs, prepared once by [`prepare`].
+pub struct Prepared {
+    arch: Arch,
+    cfg: TrainConfig,
+    /// Initial weights, standardisation, robot and (FIN-DWH) the FIN.
+    base: ModelFile,
     train: Set,
     val: Set,
     /// Inputs are already augmented by the frozen FIN.
     augmented: bool,
-    cfg: &'a TrainConfig,
+    train_fin: bool,
+    sha: String,
 }
 
-impl Run<'_> {
-    fn predict(&self, x: &Tensor) -> candle_core::Result<Tensor> {
+impl Prepared {
+    /// The model as it starts (initial weights), with its standardisation.
+    pub fn base(&self) -> &ModelFile {
+        &self.base
+    }
+
+    fn predict(&self, net: &Graph, x: &Tensor) -> candle_core::Result<Tensor> {
         if self.augmented {
-            self.net.forward_augmented(x)
+            net.forward_augmented(x)
         } else {
-            self.net.forward(x)
+            net.forward(x)
         }
     }
 
     /// One pass over the training set; the mean training MSE.
     fn epoch(
         &self,
+        net: &Graph,
         adam: &mut Adam,
         vars: &[candle_core::Var],
         epoch: usize,
@@ -229,7 +183,7 @@ impl Run<'_> {
         let (mut sum, mut rows) = (0.0, 0usize);
         for idx in order.chunks(self.cfg.batch) {
             let b = self.train.batch(idx)?;
-            let loss = mse(&self.predict(&b.x)?, &b, self.train.no)?;
+            let loss = mse(&self.predict(net, &b.x)?, &b, self.train.no)?;
             let grads = loss.backward()?;
             adam.step(vars, &grads, self.cfg.l2)?;
             sum += loss.to_dtype(DType::F64)?.to_scalar::<f64>()? * b.rows as f64;
@@ -238,35 +192,37 @@ impl Run<'_> {
         Ok(sum / rows.max(1) as f64)
     }
 
-    /// Mean MSE over a set, without training.
-    fn evaluate(&self, set: &Set) -> Result<f64, LearnError> {
+    /// Mean MSE over the validation set, without training.
+    fn evaluate(&self, net: &Graph) -> Result<f64, LearnError> {
+        let set = &self.val;
         let chunk = if set.points { 4096 } else { 64 };
         let order: Vec<usize> = (0..set.units()).collect();
         let (mut sum, mut rows) = (0.0, 0usize);
         for idx in order.chunks(chunk) {
             let b = set.batch(idx)?;
-            let loss = mse(&self.predict(&b.x)?.detach(), &b, set.no)?;
+            let loss = mse(&self.predict(net, &b.x)?.detach(), &b, set.no)?;
             sum += loss.to_dtype(DType::F64)?.to_scalar::<f64>()? * b.rows as f64;
             rows += b.rows;
         }
         Ok(sum / rows.max(1) as f64)
     }
-}
 
-/// `base` with its trainable tensors replaced by `params` (`fin.`-prefixed ones go to its FIN).
-fn with_params(base: &ModelFile, params: &[Param]) -> Result<ModelFile, LearnError> {
-    let all = Params {
-        list: params.to_vec(),
-    };
-    let mut m = base.clone();
-    m.params = all.select(&base.arch.specs(base.joints.len()))?;
-    if let Some(fin) = m.fin.as_mut() {
-        let fp = all.renamed(FIN_PREFIX, false);
-        if !fp.list.is_empty() {
-            fin.params = fp.select(&Arch::Fin.specs(base.joints.len()))?;
+    /// `base` with its trainable tensors replaced by `params` (`fin.`-prefixed ones go to its
+    /// FIN).
+    fn with_params(&self, params: &[Param]) -> Result<ModelFile, LearnError> {
+        let n = self.base.joints.len();
+        let mut all = Params {
+            list: params.to_vec(),
+        };
+        let mut m = self.base.clone();
+        let fp = all.take_prefixed(FIN_PREFIX);
+        m.params = all.take(&self.arch.specs(n))?;
+        if let (Some(fin), false) = (m.fin.as_mut(), fp.list.is_empty()) {
+            let mut fp = fp;
+            fin.params = fp.take(&Arch::Fin.specs(n))?;
         }
+        Ok(m)
     }
-    Ok(m)
 }
 
 fn write_csv(path: &Path, history: &[[f64; 3]]) -> Result<(), LearnError> {
@@ -274,7 +230,7 @@ fn write_csv(path: &Path, history: &[[f64; 3]]) -> Result<(), LearnError> {
     for (e, [tr, va, dt]) in history.iter().enumerate() {
         s.push_str(&format!("{e},{tr:e},{va:e},{dt:.4}\n"));
     }
-    write_atomic(path, s.as_bytes())
+    Ok(record::write_atomic(path, s.as_bytes())?)
 }
 
 fn check_fin(fin: &ModelFile, data: &Dataset) -> Result<(), LearnError> {
@@ -293,6 +249,241 @@ fn check_fin(fin: &ModelFile, data: &Dataset) -> Result<(), LearnError> {
     Ok(())
 }
 
+/// Checks that `out`, its checkpoint and its loss curve can be written, before any epoch.
+pub fn check_outputs(out: &Path) -> Result<(), LearnError> {
+    for p in [
+        out.to_path_buf(),
+        checkpoint_path(out),
+        sibling(out, "loss.csv"),
+    ] {
+        record::check_target(&p)?;
+    }
+    Ok(())
+}
+
+/// Prepares a run of `arch` on `data`: training pairs (hindsight relabelled for inverse
+/// models), the split by trajectory, standardisation fitted on the training split, initial
+/// weights and, for FIN-DWH, the frozen `fin`'s features (`fin` is required for FIN-DWH and
+/// ignored otherwise).
+pub fn prepare(
+    arch: Arch,
+    data: &Dataset,
+    cfg: &TrainConfig,
+    fin: Option<&ModelFile>,
+) -> Result<Prepared, LearnError> {
+    cfg.check()?;
+    data.validate()?;
+    let n = data.meta.joints.len();
+    if data.records.len() < 2 {
+        return Err(LearnError::Data(format!(
+            "{} recordings; need at least 2 (one for validation)",
+            data.records.len()
+        )));
+    }
+    let fin = match (arch, fin) {
+        (Arch::FinDwh, Some(f)) => {
+            check_fin(f, data)?;
+            Some(Box::new(f.clone()))
+        }
+        (Arch::FinDwh, None) => {
+            return Err(LearnError::Config(
+                "FIN-DWH needs a trained FIN to freeze inside it".into(),
+            ))
+        }
+        _ => None,
+    };
+    let dir = if arch.is_inverse() {
+        Direction::Inverse
+    } else {
+        Direction::Forward
+    };
+    let mut pairs: Vec<Option<Pairs>> = data
+        .records
+        .iter()
+        .enumerate()
+        .map(|(i, r)| data::pairs(r, dir, i).map(Some))
+        .collect::<Result<_, _>>()?;
+    let (tr_idx, va_idx) = data::split(pairs.len(), cfg.val_frac, cfg.seed);
+    let mut take =
+        |idx: &[usize]| -> Vec<Pairs> { idx.iter().filter_map(|&i| pairs[i].take()).collect() };
+    let (tr_pairs, va_pairs) = (take(&tr_idx), take(&va_idx));
+    let (ni, no) = (6 * n, 2 * n);
+    let xs: Vec<&[f64]> = tr_pairs.iter().map(|p| p.x.as_slice()).collect();
+    let ys: Vec<&[f64]> = tr_pairs.iter().map(|p| p.y.as_slice()).collect();
+    let norm = Norm::fit(&xs, ni, &ys, no);
+    let base = ModelFile {
+        arch,
+        robot: RobotInfo {
+            name: data.meta.robot.clone(),
+            limits: data.meta.limits.clone(),
+        },
+        joints: data.meta.joints.clone(),
+        dt: data.meta.dt,
+        norm: norm.clone(),
+        params: init(&arch.specs(n), cfg.seed),
+        fin,
+        train: None,
+    };
+    let train_fin = arch == Arch::FinDwh && cfg.train_fin;
+    let mut tr_seqs = standardise(tr_pairs, &norm);
+    let mut va_seqs = standardise(va_pairs, &norm);
+    let augmented = arch == Arch::FinDwh && !train_fin;
+    let width = if augmented {
+        let net = Graph::new(&base, DType::F32, false)?;
+        augment(&net, &mut va_seqs, ni)?;
+        augment(&net, &mut tr_seqs, ni)?
+    } else {
+        ni
+    };
+    let points = !arch.is_sequence();
+    Ok(Prepared {
+        arch,
+        cfg: cfg.clone(),
+        train: Set::new(tr_seqs, width, no, points),
+        val: Set::new(va_seqs, width, no, points),
+        augmented,
+        train_fin,
+        sha: data::dataset_sha256(data),
+        base,
+    })
+}
+
+/// The checkpoint at `<out>.ckpt`, when it exists and belongs to this run (same
+/// architecture, dataset and options except `epochs`); a mismatch is an error naming what
+/// differs.
+pub fn resume(prep: &Prepared, out: &Path) -> Result<Option<Checkpoint>, LearnError> {
+    let path = checkpoint_path(out);
+    if !path.exists() {
+        return Ok(None);
+    }
+    let names: Vec<String> = Graph::new(&prep.base, DType::F32, prep.train_fin)?
+        .vars()
+        .iter()
+        .map(|(n, _)| n.clone())
+        .collect();
+    let c = Checkpoint::load(&path, &names)?;
+    let st = &c.state;
+    let mut what = st.config.differences(&prep.cfg);
+    if st.arch != prep.arch.name() {
+        what.push(format!("architecture: {} → {}", st.arch, prep.arch));
+    }
+    if st.dataset_sha256 != prep.sha {
+        what.push(format!(
+            "dataset: sha256 {} → {}",
+            &st.dataset_sha256[..12.min(st.dataset_sha256.len())],
+            &prep.sha[..12]
+        ));
+    }
+    if !what.is_empty() {
+        return Err(LearnError::ResumeMismatch {
+            path,
+            what: format!("the checkpoint is for another run ({})", what.join(", ")),
+        });
+    }
+    Ok(Some(c))
+}
+
+/// Runs the epoch loop from `start` (a checkpoint from [`resume`]) or from the initial weights,
+/// and writes the best weights to `out`, with a checkpoint and the loss curve beside it.
+pub fn fit(
+    prep: &Prepared,
+    start: Option<Checkpoint>,
+    out: &Path,
+    opts: &RunOptions,
+) -> Result<ModelFile, LearnError> {
+    check_outputs(out)?;
+    let cfg = &prep.cfg;
+    let ckpt_path = checkpoint_path(out);
+    record::remove_stale_temporaries(&ckpt_path);
+    let net = match &start {
+        Some(c) => Graph::new(&prep.with_params(&c.current)?, DType::F32, prep.train_fin)?,
+        None => Graph::new(&prep.base, DType::F32, prep.train_fin)?,
+    };
+    let vars: Vec<candle_core::Var> = net.vars().iter().map(|(_, v)| v.clone()).collect();
+    let sizes: Vec<usize> = vars.iter().map(|v| v.elem_count()).collect();
+    let (mut state, mut adam, mut best) = match start {
+        Some(c) => (
+            State {
+                config: cfg.clone(),
+                ..c.state
+            },
+            c.adam,
+            c.best,
+        ),
+        None => (
+            State {
+                arch: prep.arch.name().into(),
+                dataset_sha256: prep.sha.clone(),
+                config: cfg.clone(),
+                epochs_done: 0,
+                best_epoch: 0,
+                best_val: f64::INFINITY,
+                bad_epochs: 0,
+                history: Vec::new(),
+                stopped: false,
+            },
+            Adam::new(&sizes, cfg.lr),
+            net.export()?,
+        ),
+    };
+    let csv = sibling(out, "loss.csv");
+    while !state.stopped && state.epochs_done < cfg.epochs {
+        let e = state.epochs_done;
+        let t0 = Instant::now();
+        let tr = prep.epoch(&net, &mut adam, &vars, e)?;
+        let va = prep.evaluate(&net)?;
+        if !tr.is_finite() || !va.is_finite() {
+            return Err(LearnError::Diverged {
+                epoch: e,
+                loss: if tr.is_finite() { va } else { tr },
+            });
+        }
+        state.history.push([tr, va, t0.elapsed().as_secs_f64()]);
+        if va < state.best_val {
+            state.best_val = va;
+            state.best_epoch = e;
+            state.bad_epochs = 0;
+            best = net.export()?;
+        } else {
+            state.bad_epochs += 1;
+        }
+        state.epochs_done += 1;
+        state.stopped = state.bad_epochs >= cfg.patience;
+        Checkpoint {
+            state: state.clone(),
+            current: net.export()?,
+            best: best.clone(),
+            adam: adam.clone(),
+        }
+        .save(&ckpt_path)?;
+        write_csv(&csv, &state.history)?;
+        if let Some(p) = &opts.progress {
+            p(&Epoch {
+                arch: prep.arch,
+                done: state.epochs_done,
+                epochs: cfg.epochs,
+                train_mse: tr,
+                val_mse: va,
+                best_val: state.best_val,
+                stopped: state.stopped,
+            });
+        }
+    }
+    let mut model = prep.with_params(&best)?;
+    let unstable_lti_pairs = model.unstable_lti_pairs();
+    model.train = Some(TrainInfo {
+        config: cfg.to_json(),
+        dataset_sha256: prep.sha.clone(),
+        epochs: state.epochs_done,
+        best_epoch: state.best_epoch,
+        best_val_loss: state.best_val,
+        train_fin: prep.train_fin,
+        unstable_lti_pairs,
+    });
+    model.save(out)?;
+    Ok(model)
+}
+
 /// Trains `arch` on `data` and writes the best weights to `out` (safetensors).
 ///
 /// For FIN-DWH, `fin` is the trained FIN to freeze inside; without one a FIN is trained first
@@ -307,18 +498,9 @@ pub fn train(
     opts: &RunOptions,
 ) -> Result<ModelFile, LearnError> {
     cfg.check()?;
-    let n = data.meta.joints.len();
-    if data.records.len() < 2 {
-        return Err(LearnError::Data(format!(
-            "{} recordings; need at least 2 (one for validation)",
-            data.records.len()
-        )));
-    }
-    let fin_model = match (arch, fin) {
-        (Arch::FinDwh, Some(f)) => {
-            check_fin(f, data)?;
-            Some(f.clone())
-        }
+    check_outputs(out)?;
+    let trained_fin;
+    let fin = match (arch, fin) {
         (Arch::FinDwh, None) => {
             let fin_cfg = TrainConfig {
                 lr: Arch::Fin.paper_lr(),
@@ -327,198 +509,24 @@ pub fn train(
                 ..cfg.clone()
             };
             let fin_out = sibling(out, "fin.safetensors");
-            if opts.resume && fin_out.exists() {
+            check_outputs(&fin_out)?;
+            trained_fin = if opts.resume && fin_out.exists() {
                 let f = ModelFile::load(&fin_out)?;
                 check_fin(&f, data)?;
-                Some(f)
+                f
             } else {
-                Some(train(Arch::Fin, data, &fin_cfg, None, &fin_out, opts)?)
-            }
+                train(Arch::Fin, data, &fin_cfg, None, &fin_out, opts)?
+            };
+            Some(&trained_fin)
         }
+        (Arch::FinDwh, f) => f,
         _ => None,
     };
-    let sha = data::dataset_sha256(data);
-    let dir = if arch == Arch::Fin {
-        Direction::Forward
-    } else {
-        Direction::Inverse
-    };
-    let pairs = data
-        .records
-        .iter()
-        .enumerate()
-        .map(|(i, r)| {
-            if r.desired.dof() != n {
-                return Err(LearnError::Data(format!(
-                    "record {i}: {} joints, dataset has {n}",
-                    r.desired.dof()
-                )));
-            }
-            data::pairs(r, dir, i)
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let (tr_idx, va_idx) = data::split(pairs.len(), cfg.val_frac.max(1e-9), cfg.seed);
-    let tr_pairs: Vec<&data::Pairs> = tr_idx.iter().map(|&i| &pairs[i]).collect();
-    let va_pairs: Vec<&data::Pairs> = va_idx.iter().map(|&i| &pairs[i]).collect();
-    let (ni, no) = (6 * n, 2 * n);
-    let xs: Vec<f64> = tr_pairs.iter().flat_map(|p| p.x.iter().copied()).collect();
-    let ys: Vec<f64> = tr_pairs.iter().flat_map(|p| p.y.iter().copied()).collect();
-    let norm = Norm::fit(&xs, ni, &ys, no);
-
-    let base = ModelFile {
-        arch,
-        joints: data.meta.joints.clone(),
-        dt: data.meta.dt,
-        norm: norm.clone(),
-        params: Params::init(&arch.specs(n), cfg.seed),
-        fin: fin_model.map(Box::new),
-        train: None,
-    };
-    let train_fin = arch == Arch::FinDwh && cfg.train_fin;
-    let ckpt_path = checkpoint_path(out);
-    let net0 = Graph::new(&base, DType::F32, train_fin)?;
-    let names: Vec<String> = net0.vars().iter().map(|(n, _)| n.clone()).collect();
-    let resumed = if opts.resume && ckpt_path.exists() {
-        let c = Checkpoint::load(&ckpt_path, &names)?;
-        let st = &c.state;
-        let same_cfg = TrainConfig {
-            epochs: cfg.epochs,
-            ..st.config.clone()
-        } == *cfg;
-        if st.arch != arch.name() || st.dataset_sha256 != sha || !same_cfg {
-            return Err(LearnError::BadFile {
-                path: ckpt_path.clone(),
-                what: format!(
-                    "checkpoint is for {} on dataset {} with {:?}; this run is {} on {} with {:?}",
-                    st.arch, st.dataset_sha256, st.config, arch, sha, cfg
-                ),
-            });
-        }
-        Some(c)
+    let prep = prepare(arch, data, cfg, fin)?;
+    let start = if opts.resume {
+        resume(&prep, out)?
     } else {
         None
     };
-    let net = match &resumed {
-        Some(c) => Graph::new(&with_params(&base, &c.current)?, DType::F32, train_fin)?,
-        None => net0,
-    };
-    let vars: Vec<candle_core::Var> = net.vars().iter().map(|(_, v)| v.clone()).collect();
-    let sizes: Vec<usize> = vars.iter().map(|v| v.elem_count()).collect();
-
-    let mut tr_seqs = standardise(&tr_pairs, &norm);
-    let mut va_seqs = standardise(&va_pairs, &norm);
-    let augmented = arch == Arch::FinDwh && !train_fin;
-    let width = if augmented {
-        augment(&net, &mut va_seqs, ni)?;
-        augment(&net, &mut tr_seqs, ni)?
-    } else {
-        ni
-    };
-    let points = !arch.is_sequence();
-    let run = Run {
-        net,
-        train: Set::new(tr_seqs, width, no, points),
-        val: Set::new(va_seqs, width, no, points),
-        augmented,
-        cfg,
-    };
-
-    let (mut state, mut adam, mut best) = match resumed {
-        Some(c) => (
-            State {
-                config: cfg.clone(),
-                ..c.state
-            },
-            c.adam,
-            c.best,
-        ),
-        None => (
-            State {
-                arch: arch.name().into(),
-                dataset_sha256: sha.clone(),
-                config: cfg.clone(),
-                epochs_done: 0,
-                best_epoch: 0,
-                best_val: f64::INFINITY,
-                bad_epochs: 0,
-                history: Vec::new(),
-                stopped: false,
-            },
-            Adam::new(&sizes, cfg.lr),
-            run.net.export()?,
-        ),
-    };
-    let csv = sibling(out, "loss.csv");
-    let bar = match &opts.bar {
-        Some(b) => b.clone(),
-        None => {
-            let b = if opts.progress {
-                ProgressBar::new(cfg.epochs as u64)
-            } else {
-                ProgressBar::hidden()
-            };
-            b.set_style(
-                ProgressStyle::with_template(
-                    "{prefix:>8} [{bar:25}] {pos}/{len} {msg} ({elapsed})",
-                )
-                .expect("valid template")
-                .progress_chars("=> "),
-            );
-            b.set_prefix(arch.name());
-            b
-        }
-    };
-    bar.set_length(cfg.epochs as u64);
-    bar.set_position(state.epochs_done as u64);
-    while !state.stopped && state.epochs_done < cfg.epochs {
-        let e = state.epochs_done;
-        let t0 = Instant::now();
-        let tr = run.epoch(&mut adam, &vars, e)?;
-        let va = run.evaluate(&run.val)?;
-        if !tr.is_finite() || !va.is_finite() {
-            return Err(LearnError::Diverged {
-                epoch: e,
-                loss: if tr.is_finite() { va } else { tr },
-            });
-        }
-        state.history.push([tr, va, t0.elapsed().as_secs_f64()]);
-        if va < state.best_val {
-            state.best_val = va;
-            state.best_epoch = e;
-            state.bad_epochs = 0;
-            best = run.net.export()?;
-        } else {
-            state.bad_epochs += 1;
-        }
-        state.epochs_done += 1;
-        state.stopped = state.bad_epochs >= cfg.patience;
-        Checkpoint {
-            state: state.clone(),
-            current: run.net.export()?,
-            best: best.clone(),
-            adam: adam.clone(),
-        }
-        .save(&ckpt_path)?;
-        write_csv(&csv, &state.history)?;
-        bar.set_position(state.epochs_done as u64);
-        bar.set_message(format!(
-            "train {tr:.3e} val {va:.3e} best {:.3e}",
-            state.best_val
-        ));
-    }
-    bar.finish();
-    let mut model = with_params(&base, &best)?;
-    let unstable_lti_pairs = model.unstable_lti_pairs();
-    model.train = Some(TrainInfo {
-        config: cfg.clone(),
-        dataset_sha256: sha,
-        epochs: state.epochs_done,
-        best_epoch: state.best_epoch,
-        best_val_loss: state.best_val,
-        train_fin,
-        unstable_lti_pairs,
-    });
-    model.check()?;
-    model.save(out)?;
-    Ok(model)
+    fit(&prep, start, out, opts)
 }

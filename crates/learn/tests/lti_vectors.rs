@@ -1,18 +1,41 @@
 //! The LTI layer and the whole DWH against dynoNet's reference vectors, and the LTI gradients
 //! against central finite differences.
 
+mod common;
+
 use candle_core::{DType, Device, Tensor, Var};
+use deploy::{Arch, ModelFile, Norm, Param, Params};
 use learn::lti::LtiOp;
-use learn::{Arch, Graph, ModelFile, Norm, Param, Params};
+use learn::Graph;
 use serde_json::Value;
 
+/// The repository's copy of dynoNet's reference vectors (`tests/fixtures/README.md`).
+const VECTORS: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../tests/fixtures/dynonet/dwh_vectors.json"
+);
+
 fn vectors() -> Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/dynonet/dwh_vectors.json"
-    );
-    let text = std::fs::read_to_string(path).expect("shared/dynonet/dwh_vectors.json");
+    let text = std::fs::read_to_string(VECTORS).unwrap_or_else(|e| panic!("{VECTORS}: {e}"));
     serde_json::from_str(&text).expect("valid json")
+}
+
+/// Where the project's data folder sits beside the repository (`<repo root>/../shared`, which
+/// the fixture was copied from), its copy must be the same; a bare clone checks nothing here.
+#[test]
+fn the_fixture_equals_the_data_folder_copy_when_present() {
+    let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
+    if !folder.is_dir() {
+        return;
+    }
+    let path = folder.join("dynonet/dwh_vectors.json");
+    let theirs =
+        std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    assert!(
+        std::fs::read(VECTORS).expect("fixture") == theirs,
+        "{VECTORS} differs from {}",
+        path.display()
+    );
 }
 
 fn arr(v: &Value) -> (Vec<usize>, Vec<f64>) {
@@ -81,15 +104,17 @@ fn case_model(case: &Value) -> ModelFile {
     };
     let fin = ModelFile {
         arch: Arch::Fin,
+        robot: common::robot(),
         joints: (0..7).map(|j| format!("j{j}")).collect(),
         dt: 0.05,
         norm: norm(42, 14),
-        params: Params::init(&Arch::Fin.specs(7), 1),
+        params: learn::init::init(&Arch::Fin.specs(7), 1),
         fin: None,
         train: None,
     };
     ModelFile {
         arch: Arch::FinDwh,
+        robot: common::robot(),
         joints: fin.joints.clone(),
         dt: 0.05,
         norm: norm(42, 14),

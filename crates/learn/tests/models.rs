@@ -3,18 +3,20 @@
 mod common;
 
 use candle_core::{DType, Device, Tensor};
-use learn::data::{pairs, window, Direction};
-use learn::{deploy, Arch, Graph, ModelFile, Norm, Params};
+use deploy::window::window;
+use deploy::{Arch, ModelFile, Norm};
+use learn::data::{pairs, Direction};
+use learn::Graph;
 
 #[test]
 fn parameter_counts_match_the_paper() {
-    assert_eq!(Arch::Fc.params(), 5_294);
-    assert_eq!(Arch::Dwh.params(), 6_518);
-    assert_eq!(Arch::Fin.params(), 5_294);
-    assert_eq!(Arch::FinDwh.params(), 8_086);
+    assert_eq!(Arch::Fc.params_for(7), 5_294);
+    assert_eq!(Arch::Dwh.params_for(7), 6_518);
+    assert_eq!(Arch::Fin.params_for(7), 5_294);
+    assert_eq!(Arch::FinDwh.params_for(7), 8_086);
     // The paper's 7,772 cannot come from the structure it describes; with h = 14 and biases,
     // (56→64→32→14) + (56→32→14) has 6,190 + 2,286 parameters (documented in the README).
-    assert_eq!(Arch::Rnn.params(), 8_476);
+    assert_eq!(Arch::Rnn.params_for(7), 8_476);
     // One DWH branch: 3,259 with 42 inputs, 4,043 with 56.
     let branch = |a: Arch| {
         a.specs(7)
@@ -40,7 +42,7 @@ fn norm(ni: usize, no: usize, k: f64) -> Norm {
 
 /// A model with random weights; LTI coefficients enlarged so the poles matter.
 fn model(arch: Arch, seed: u64) -> ModelFile {
-    let mut params = Params::init(&arch.specs(7), seed);
+    let mut params = learn::init::init(&arch.specs(7), seed);
     for p in &mut params.list {
         let k = if p.name.ends_with("a_coeff") {
             40.0
@@ -54,6 +56,7 @@ fn model(arch: Arch, seed: u64) -> ModelFile {
     let fin = (arch == Arch::FinDwh).then(|| Box::new(model(Arch::Fin, seed + 1)));
     ModelFile {
         arch,
+        robot: common::robot(),
         joints: common::joints(),
         dt: common::DT,
         norm: norm(42, 14, seed as f64 + 1.0),
@@ -199,16 +202,66 @@ fn model_files_use_dynonet_names_and_metadata() {
     assert_eq!(st.tensor("fin.net.4.weight").unwrap().shape(), &[14, 32]);
     let (_, header) = safetensors::SafeTensors::read_metadata(&bytes).unwrap();
     let meta = header.metadata().clone().unwrap();
-    for key in [
-        "architecture",
-        "joints",
-        "dt",
-        "normalisation",
-        "fin_normalisation",
-    ] {
-        assert!(meta.contains_key(key), "metadata {key}");
+    assert_eq!(
+        meta.len(),
+        1,
+        "one metadata entry, so the bytes are reproducible"
+    );
+    let h: serde_json::Value = serde_json::from_str(&meta["foresight"]).unwrap();
+    assert_eq!(h["format"], "foresight-model");
+    assert_eq!(h["version"], deploy::MODEL_VERSION);
+    assert_eq!(h["architecture"], "fin_dwh");
+    assert_eq!(h["kind"], "inverse");
+    assert_eq!(h["robot"]["name"], "synthetic");
+    assert_eq!(h["robot"]["limits"].as_array().unwrap().len(), 7);
+    for key in ["joints", "dt", "normalisation"] {
+        assert!(h.get(key).is_some(), "metadata {key}");
     }
-    assert_eq!(meta["architecture"], "fin_dwh");
+    assert!(h["fin"]["normalisation"].is_object());
+    // The same model gives the same bytes.
+    model(Arch::FinDwh, 2).save(&path).unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), bytes);
+}
+
+#[test]
+fn older_formats_and_other_files_say_what_they_are() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("old.safetensors");
+    // A format-2 file: metadata keys of their own, `format` = `foresight-model/2`.
+    let meta =
+        std::collections::HashMap::from([("format".to_string(), "foresight-model/2".to_string())]);
+    let bytes = safetensors::serialize(
+        Vec::<(String, safetensors::tensor::TensorView)>::new(),
+        Some(meta),
+    )
+    .unwrap();
+    std::fs::write(&path, bytes).unwrap();
+    let e = ModelFile::load(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("format version 2") && e.contains("reads version 3"),
+        "{e}"
+    );
+    // A dataset given as a model.
+    let ds = dir.path().join("d.fsd");
+    common::dataset(2).save(&ds).unwrap();
+    let e = ModelFile::load(&ds).unwrap_err().to_string();
+    assert!(
+        e.contains("a Foresight dataset file") && e.contains("expected a Foresight model"),
+        "{e}"
+    );
+    // A CSV given as a model: refused from its first 8 bytes.
+    let csv = dir.path().join("d.csv");
+    std::fs::write(&csv, "t,a_pos,a_vel,a_acc\n0,0,0,0\n").unwrap();
+    let e = ModelFile::load(&csv).unwrap_err().to_string();
+    assert!(e.contains("not a safetensors file"), "{e}");
+    // A model given as data.
+    let m = dir.path().join("m.safetensors");
+    model(Arch::Fc, 1).save(&m).unwrap();
+    let e = record::Dataset::load(&m).unwrap_err().to_string();
+    assert!(
+        e.contains("a Foresight model file") && e.contains("expected a Foresight dataset"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -217,11 +270,15 @@ fn corrupt_or_mismatched_files_are_errors() {
     let path = dir.path().join("bad.safetensors");
     std::fs::write(&path, b"not a model").unwrap();
     assert!(ModelFile::load(&path).is_err());
+    // Non-finite weights are never written.
     let mut m = model(Arch::Fc, 1);
     m.params.list[0].data[3] = f32::NAN;
-    assert!(m.save(&path).is_ok());
-    let e = ModelFile::load(&path).unwrap_err().to_string();
-    assert!(e.contains("net.0.weight"), "{e}");
+    let e = m.save(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("net.0.weight") && e.contains("non-finite"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read(&path).unwrap(), b"not a model");
     let mut m = model(Arch::Dwh, 1);
     m.params.list.pop();
     assert!(deploy::Net::new(&m).is_err());

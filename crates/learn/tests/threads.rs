@@ -3,7 +3,8 @@
 
 mod common;
 
-use learn::{train, Arch, RunOptions, TrainConfig};
+use deploy::Arch;
+use learn::{train, RunOptions, TrainConfig};
 
 #[test]
 fn weights_do_not_depend_on_the_thread_count() {

@@ -3,7 +3,8 @@
 
 mod common;
 
-use learn::{deploy, feedforward, train, Arch, LearnError, ModelFile, RunOptions, TrainConfig};
+use deploy::{feedforward, Arch, ModelFile};
+use learn::{train, LearnError, RunOptions, TrainConfig};
 use robot::JointLimit;
 
 fn cfg(arch: Arch, epochs: usize) -> TrainConfig {
@@ -18,8 +19,7 @@ fn cfg(arch: Arch, epochs: usize) -> TrainConfig {
 }
 
 const QUIET: RunOptions = RunOptions {
-    progress: false,
-    bar: None,
+    progress: None,
     resume: false,
 };
 
@@ -153,7 +153,8 @@ fn same_seed_same_weights_and_resume_continues_exactly() {
             ..cfg(arch, 4)
         };
         let e = train(arch, &ds, &other_seed, None, &out, &resume).unwrap_err();
-        assert!(matches!(e, LearnError::BadFile { .. }), "{e}");
+        assert!(matches!(e, LearnError::ResumeMismatch { .. }), "{e}");
+        assert!(e.to_string().contains("seed: 7 → 8"), "{e}");
     }
 }
 
@@ -164,6 +165,7 @@ fn limits(pos: f64, vel: f64) -> Vec<JointLimit> {
             upper: pos,
             velocity: vel,
             effort: 50.0,
+            acceleration: None,
         };
         7
     ]
@@ -194,7 +196,7 @@ fn feedforward_maps_starts_filters_and_reports_clamps() {
     assert_eq!(rep.filter_window, 21);
     assert_eq!(cmd.acc, d.acc, "acc carries the desired acceleration");
     let mut ws = net.workspace();
-    let raw = learn::commands_raw(&net, &mut ws, &d).unwrap();
+    let raw = deploy::commands_raw(&net, &mut ws, &d).unwrap();
     for j in 0..7 {
         assert_eq!(raw.pos[(0, j)], d.pos[(0, j)], "first command is the start");
         assert_eq!(raw.vel[(0, j)], d.vel[(0, j)]);
@@ -235,6 +237,7 @@ fn feedforward_maps_starts_filters_and_reports_clamps() {
             upper: 0.5 * cmd.pos.column(j).amax(),
             velocity: 0.5 * cmd.vel.column(j).amax(),
             effort: 50.0,
+            acceleration: Some(1.0),
         })
         .collect();
     let (tight, rep) = feedforward(&net, &d, &half_range).unwrap();
@@ -246,15 +249,29 @@ fn feedforward_maps_starts_filters_and_reports_clamps() {
             .iter()
             .all(|v| (l.lower..=l.upper).contains(v)));
         assert!(tight.vel.column(j).amax() <= l.velocity);
+        assert!(tight.acc.column(j).amax() <= 1.0);
+        // A position held on a bound never keeps a velocity pointing further out.
+        for t in 0..tight.len() {
+            let (p, v) = (tight.pos[(t, j)], tight.vel[(t, j)]);
+            assert!(
+                !((p >= l.upper && v > 0.0) || (p <= l.lower && v < 0.0)),
+                "t {t}"
+            );
+        }
     }
+    assert!(rep.acc_clamped.iter().any(|&c| c > 0));
     // Non-finite input is an error naming where.
     let mut bad = d.clone();
     bad.vel[(7, 3)] = f64::NAN;
     let e = feedforward(&net, &bad, &limits(10.0, 100.0)).unwrap_err();
     assert!(
-        matches!(e, LearnError::NonFinite { row: 7, col: 3, .. }),
+        matches!(
+            e,
+            deploy::DeployError::Traj(traj::TrajError::NonFiniteSample { sample: 7, .. })
+        ),
         "{e}"
     );
+    assert!(e.to_string().contains("trajectory vel"), "{e}");
     // Wrong joints or dt are errors.
     let mut other = d.clone();
     other.dt = 0.01;

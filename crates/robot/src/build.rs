@@ -6,14 +6,19 @@
 //! Pinocchio's reduced model — move rigidly with it: their inertia is merged into the body and
 //! their frames are kept. Links hanging off the static part before the first joint cannot
 //! affect the dynamics of a fixed-base arm and are dropped.
+//!
+//! The public constructors of [`Model`] (built-in arms, specs, URDF) live here, next to the
+//! builder they call.
 
 use crate::error::RobotError;
 use crate::inertia::Inertia;
-use crate::model::{Frame, JointLimit, Model, DEFAULT_GRAVITY};
+use crate::model::{body_owner, Frame, JointLimit, Model, DEFAULT_GRAVITY};
 use crate::spatial::Pose;
 use crate::spec::{InertialSpec, JointKind, JointSpec, RobotSpec};
 use nalgebra::{Matrix3, Vector3};
 use std::collections::HashMap;
+use std::path::Path;
+use std::sync::OnceLock;
 
 /// Link/joint connectivity of a spec, checked.
 struct Tree<'a> {
@@ -114,12 +119,14 @@ impl Chain {
                 upper: f64::INFINITY,
                 velocity: l.velocity,
                 effort: l.effort,
+                acceleration: None,
             },
             _ => JointLimit {
                 lower: l.lower,
                 upper: l.upper,
                 velocity: l.velocity,
                 effort: l.effort,
+                acceleration: None,
             },
         };
         if limit.lower > limit.upper {
@@ -247,11 +254,6 @@ impl<'a> Tree<'a> {
     }
 }
 
-/// How errors name body `i`.
-pub(crate) fn body_owner(joint: &str) -> String {
-    format!("the body moved by joint `{joint}`")
-}
-
 fn check_joint_numbers(joint: &JointSpec) -> Result<(), RobotError> {
     let owner = || format!("joint `{}`", joint.name);
     let limit = joint.limit.unwrap_or_default();
@@ -305,4 +307,42 @@ fn inertia_of(spec: &InertialSpec, owner: &str) -> Result<Inertia, RobotError> {
     };
     local.validate(owner)?;
     Ok(local.transformed(&Pose::from_xyz_rpy(spec.xyz, spec.rpy)))
+}
+
+const BAXTER_LEFT: &str = include_str!("../models/baxter_left.toml");
+
+impl Model {
+    /// The built-in Baxter left arm, `base` → `left_gripper` (7 joints, s0 … w2), with the
+    /// numbers of `baxter.urdf` 1.2.0 (`models/baxter_left.toml`).
+    /// Parsed once per process, then cloned.
+    pub fn baxter_left() -> Model {
+        static BUILT: OnceLock<Model> = OnceLock::new();
+        BUILT
+            .get_or_init(|| {
+                let spec = RobotSpec::from_toml_str(BAXTER_LEFT, "models/baxter_left.toml")
+                    .expect("built-in Baxter description parses (checked by tests)");
+                build(&spec).expect("built-in Baxter description is valid (checked by tests)")
+            })
+            .clone()
+    }
+
+    /// A model from a description in Foresight's own format.
+    pub fn from_spec(spec: &RobotSpec) -> Result<Model, RobotError> {
+        build(spec)
+    }
+
+    /// The chain `base` → `tip` of a URDF file.
+    pub fn from_urdf_file(path: &Path, base: &str, tip: &str) -> Result<Model, RobotError> {
+        let xml = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let spec = crate::urdf::spec_from_urdf(&xml, &path.display().to_string(), base, tip)?;
+        build(&spec)
+    }
+
+    /// The chain `base` → `tip` of a URDF document.
+    pub fn from_urdf_str(xml: &str, base: &str, tip: &str) -> Result<Model, RobotError> {
+        build(&crate::urdf::spec_from_urdf(xml, "<string>", base, tip)?)
+    }
 }

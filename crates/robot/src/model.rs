@@ -5,26 +5,59 @@
 //! attached to it by fixed joints (and by joints off the chain, locked at 0), merged into one
 //! inertia in the frame of joint `i`. Joint `i`'s parent is body `i - 1`, or the base for `i = 0`.
 
-use crate::build::{body_owner, build};
 use crate::error::RobotError;
 use crate::inertia::{Inertia, Payload};
 use crate::spatial::Pose;
-use crate::spec::RobotSpec;
 use nalgebra::Vector3;
-use serde::Serialize;
-use std::path::Path;
-use std::sync::OnceLock;
+use serde::{Deserialize, Serialize};
 
 /// Index of a named frame of a [`Model`].
 pub type FrameId = usize;
 
-/// Joint limits: position (rad; ±∞ for a continuous joint), speed (rad/s), torque (N m).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+/// Joint limits: position (rad; ±∞ for a continuous joint), speed (rad/s), torque (N m), and
+/// acceleration (rad/s²) where the robot's documentation gives one (URDF has none).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct JointLimit {
+    #[serde(with = "unbounded::lower")]
     pub lower: f64,
+    #[serde(with = "unbounded::upper")]
     pub upper: f64,
     pub velocity: f64,
     pub effort: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration: Option<f64>,
+}
+
+/// Serde for a position bound that may be infinite (a continuous joint): JSON has no
+/// infinity, so an unbounded side is written as `null` and read back as ±∞.
+pub(crate) mod unbounded {
+    use serde::Serializer;
+
+    pub fn write<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_some(v)
+        } else {
+            s.serialize_none()
+        }
+    }
+
+    pub mod lower {
+        pub use super::write as serialize;
+        use serde::{Deserialize, Deserializer};
+        /// `null` is −∞.
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+            Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NEG_INFINITY))
+        }
+    }
+
+    pub mod upper {
+        pub use super::write as serialize;
+        use serde::{Deserialize, Deserializer};
+        /// `null` is +∞.
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+            Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+        }
+    }
 }
 
 /// A frame rigidly attached to a body (or to the base when `body` is `None`).
@@ -56,46 +89,15 @@ pub struct Model {
     pub(crate) payload: Option<Payload>,
 }
 
+/// How errors name the body moved by `joint`.
+pub(crate) fn body_owner(joint: &str) -> String {
+    format!("the body moved by joint `{joint}`")
+}
+
 /// Standard gravity used by default, m/s², along base −z.
 pub const DEFAULT_GRAVITY: Vector3<f64> = Vector3::new(0.0, 0.0, -9.81);
 
-const BAXTER_LEFT: &str = include_str!("../models/baxter_left.toml");
-
 impl Model {
-    /// The built-in Baxter left arm, `base` → `left_gripper` (7 joints, s0 … w2), with the
-    /// numbers of `baxter.urdf` 1.2.0 (`models/baxter_left.toml`).
-    /// Parsed once per process, then cloned.
-    pub fn baxter_left() -> Model {
-        static BUILT: OnceLock<Model> = OnceLock::new();
-        BUILT
-            .get_or_init(|| {
-                let spec = RobotSpec::from_toml_str(BAXTER_LEFT, "models/baxter_left.toml")
-                    .expect("built-in Baxter description parses (checked by tests)");
-                build(&spec).expect("built-in Baxter description is valid (checked by tests)")
-            })
-            .clone()
-    }
-
-    /// A model from a description in Foresight's own format.
-    pub fn from_spec(spec: &RobotSpec) -> Result<Model, RobotError> {
-        build(spec)
-    }
-
-    /// The chain `base` → `tip` of a URDF file.
-    pub fn from_urdf_file(path: &Path, base: &str, tip: &str) -> Result<Model, RobotError> {
-        let xml = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let spec = crate::urdf::spec_from_urdf(&xml, &path.display().to_string(), base, tip)?;
-        build(&spec)
-    }
-
-    /// The chain `base` → `tip` of a URDF document.
-    pub fn from_urdf_str(xml: &str, base: &str, tip: &str) -> Result<Model, RobotError> {
-        build(&crate::urdf::spec_from_urdf(xml, "<string>", base, tip)?)
-    }
-
     /// Number of joints (= degrees of freedom).
     pub fn nq(&self) -> usize {
         self.joint_names.len()

@@ -1,4 +1,4 @@
-//! The built-in Baxter arm against Pinocchio 4.1.0 (shared/robots/baxter_pinocchio_vectors.json):
+//! The built-in Baxter arm against Pinocchio 4.1.0 (tests/fixtures/pinocchio/baxter_vectors.json):
 //! FK of two frames, RNEA, CRBA, gravity, nonlinear effects and ABA on 21 states, each to
 //! 1e-9 relative to the largest entry of the reference.
 

@@ -3,12 +3,8 @@
 
 mod common;
 
-use common::{assert_close, shared_dir};
+use common::{assert_close, baxter_urdf};
 use robot::{aba, crba, fk, Data, Model, RobotError};
-
-fn baxter_urdf() -> std::path::PathBuf {
-    shared_dir().join("robots/baxter.urdf")
-}
 
 #[test]
 fn baxter_urdf_equals_built_in() {

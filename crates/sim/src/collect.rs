@@ -8,10 +8,10 @@ use crate::controller::Mode;
 use crate::error::SimError;
 use crate::execute::{ExecuteOptions, Simulator};
 use crate::profile::Profile;
-use crate::record::Recording;
 use rayon::prelude::*;
+use record::{Dataset, DatasetMeta, Recording, DATASET_VERSION};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use traj::Trajectory;
+use traj::{GenConfig, Trajectory};
 
 /// Something to execute: a desired trajectory and the maximum speed it was made for.
 pub trait Job: Sync {
@@ -76,4 +76,38 @@ pub fn collect<J: Job>(
             out.map(|e| e.recording)
         })
         .collect()
+}
+
+/// Generates `minutes` of functional training motions (training seed domain) for the
+/// profile's robot, executes them on the plant in `mode` with `payload_kg` at the gripper, in
+/// parallel and deterministically, and returns the dataset. `progress(done, total)` may be
+/// called from worker threads.
+pub fn dataset(
+    profile: &Profile,
+    minutes: f64,
+    seed: u64,
+    mode: Mode,
+    payload_kg: f64,
+    progress: impl Fn(usize, usize) + Sync,
+) -> Result<Dataset, SimError> {
+    let model = profile.model()?;
+    let motions = traj::training_set(&model, &GenConfig::default(), minutes, seed)?;
+    let total = motions.len();
+    let records = collect(profile, &motions, mode, payload_kg, seed, |done| {
+        progress(done, total)
+    })?;
+    let first = &motions[0].traj;
+    Ok(Dataset {
+        meta: DatasetMeta {
+            version: DATASET_VERSION,
+            robot: model.name().to_string(),
+            dt: first.dt,
+            joints: first.joints.clone(),
+            limits: model.limits().to_vec(),
+            profile: profile.name.clone(),
+            seed,
+            mode: mode.name().to_string(),
+        },
+        records,
+    })
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use thiserror::Error;
 
 /// Everything that can go wrong while loading a profile, executing a trajectory on the plant,
-/// or reading and writing datasets.
+/// or collecting recordings.
 #[derive(Debug, Error)]
 pub enum SimError {
     /// A file could not be read, written or renamed.
@@ -50,9 +50,16 @@ pub enum SimError {
         len: usize,
         min: usize,
     },
-    /// A trajectory's sample period is not positive and finite.
-    #[error("{what}: sample period {dt} s must be positive and finite")]
-    BadPeriod { what: &'static str, dt: f64 },
+    /// A trajectory's sample period is not the profile's command period.
+    #[error(
+        "{what}: sample period {dt} s differs from the profile's command period {expected} s \
+         (rates.record_hz)"
+    )]
+    Period {
+        what: &'static str,
+        dt: f64,
+        expected: f64,
+    },
     /// A trajectory or argument contains NaN or infinity.
     #[error("{what}: non-finite value {value} at sample {sample}, joint {joint}")]
     NonFinite {
@@ -107,25 +114,7 @@ pub enum SimError {
     /// The trajectory library rejected a call.
     #[error("trajectory: {0}")]
     Traj(#[from] traj::TrajError),
-    /// A dataset file is malformed.
-    #[error("dataset {}: field `{field}`: {message}", path.display())]
-    DatasetFormat {
-        path: PathBuf,
-        field: String,
-        message: String,
-    },
-    /// A dataset file has a version this build cannot read.
-    #[error("dataset {}: format version {found}, this build reads version {supported}", path.display())]
-    DatasetVersion {
-        path: PathBuf,
-        found: String,
-        supported: u32,
-    },
-    /// A dataset cannot be written because its contents are inconsistent or non-finite.
-    #[error("dataset cannot be written: record {record}, {field}: {message}")]
-    DatasetContent {
-        record: usize,
-        field: String,
-        message: String,
-    },
+    /// Writing a file failed (through the one atomic writer).
+    #[error(transparent)]
+    Record(#[from] record::RecordError),
 }

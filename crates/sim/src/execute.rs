@@ -15,10 +15,10 @@ use crate::controller::{internal_model, Controller, Mode};
 use crate::error::SimError;
 use crate::plant::Plant;
 use crate::profile::Profile;
-use crate::record::Recording;
 use crate::sensor::Sensor;
 use crate::settle::{Settle, Verdict};
 use nalgebra::{DMatrix, Matrix3, Vector3};
+use record::Recording;
 use robot::{Model, Payload};
 use traj::jtas::{Channels, Interpolator};
 use traj::Trajectory;
@@ -97,8 +97,12 @@ impl Simulator {
         for (what, tr) in [("desired", desired), ("command", command)] {
             check_shape(model, what, tr)?;
             let want = 1.0 / self.profile.rates.record_hz as f64;
-            if !(tr.dt.is_finite() && tr.dt > 0.0) || (tr.dt - want).abs() > 1e-9 * want {
-                return Err(SimError::BadPeriod { what, dt: tr.dt });
+            if (tr.dt - want).abs() > 1e-9 * want {
+                return Err(SimError::Period {
+                    what,
+                    dt: tr.dt,
+                    expected: want,
+                });
             }
         }
         if command.len() != desired.len() {
@@ -293,6 +297,8 @@ fn measured(like: &Trajectory, dt: f64, pos: &[f64], vel: &[f64]) -> Result<Traj
     })
 }
 
+/// The trajectory's own consistency ([`Trajectory::validate`]), then its joints against the
+/// robot's.
 fn check_shape(model: &Model, what: &'static str, tr: &Trajectory) -> Result<(), SimError> {
     let n = model.nq();
     if tr.dof() != n {
@@ -316,38 +322,7 @@ fn check_shape(model: &Model, what: &'static str, tr: &Trajectory) -> Result<(),
             });
         }
     }
-    if tr.is_empty() {
-        return Err(SimError::TooShort {
-            what,
-            len: 0,
-            min: 1,
-        });
-    }
-    for m in [&tr.pos, &tr.vel, &tr.acc] {
-        if m.nrows() != tr.len() || m.ncols() != n {
-            return Err(SimError::Dimension {
-                what: if what == "desired" {
-                    "desired matrix elements"
-                } else {
-                    "command matrix elements"
-                },
-                expected: tr.len() * n,
-                got: m.len(),
-            });
-        }
-        for (r, row) in m.row_iter().enumerate() {
-            for (j, &v) in row.iter().enumerate() {
-                if !v.is_finite() {
-                    return Err(SimError::NonFinite {
-                        what,
-                        sample: r,
-                        joint: j,
-                        value: v,
-                    });
-                }
-            }
-        }
-    }
+    tr.validate()?;
     Ok(())
 }
 

@@ -1,5 +1,5 @@
 //! Running trajectories: input validation, divergence reporting, determinism across thread
-//! counts, and agreement of the recording with the shared settle and metric definitions.
+//! counts, and agreement of the recording with the shared settle definition.
 
 use sim::{collect, execute, ExecuteOptions, Mode, Profile, SimError, Simulator};
 use traj::{GenConfig, Trajectory};
@@ -13,7 +13,21 @@ fn one() -> Trajectory {
     motions(1).remove(0).traj
 }
 
-fn run(tr: &Trajectory) -> Result<sim::Recording, SimError> {
+/// The paper's joint-position error (rad, summed over joints, mean over desired points),
+/// written out here so this crate's tests need no evaluation crate.
+fn pos_error(d: &Trajectory, a: &Trajectory) -> f64 {
+    let t = d.len();
+    (0..t)
+        .map(|r| {
+            (0..d.dof())
+                .map(|j| (d.pos[(r, j)] - a.pos[(r, j)]).abs())
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        / t as f64
+}
+
+fn run(tr: &Trajectory) -> Result<record::Recording, SimError> {
     execute(&Profile::baxter(), Mode::PositionWId, 0.0, tr, tr, 1.0, 5)
 }
 
@@ -62,19 +76,27 @@ fn rejects_wrong_joint_count_nan_empty_and_bad_period() {
     nan.acc[(3, 2)] = f64::NAN;
     assert!(matches!(
         run(&nan),
-        Err(SimError::NonFinite {
+        Err(SimError::Traj(traj::TrajError::NonFiniteSample {
             sample: 3,
-            joint: 2,
             ..
-        })
+        }))
     ));
+    assert!(run(&nan)
+        .unwrap_err()
+        .to_string()
+        .contains("joint `left_e0`"));
 
     let empty = Trajectory::zeros(tr.dt, tr.joints.clone(), 0);
-    assert!(matches!(run(&empty), Err(SimError::TooShort { .. })));
+    assert!(matches!(
+        run(&empty),
+        Err(SimError::Traj(traj::TrajError::TooShort { .. }))
+    ));
 
     let mut slow = tr.clone();
     slow.dt = 0.1;
-    assert!(matches!(run(&slow), Err(SimError::BadPeriod { .. })));
+    let e = run(&slow).unwrap_err();
+    assert!(matches!(e, SimError::Period { .. }), "{e}");
+    assert!(e.to_string().contains("record_hz"), "{e}");
 
     let mut renamed = tr.clone();
     renamed.joints[4] = "right_w0".into();
@@ -146,7 +168,7 @@ fn recording_is_consistent_with_the_shared_definitions() {
         r.extra_s
     );
     // The arm tracks: errors are positive but far below the motion's size.
-    let pe = sim::metrics::pos_error(&r.desired, &r.achieved).unwrap();
+    let pe = pos_error(&r.desired, &r.achieved);
     assert!(pe > 1e-3 && pe < 0.5, "{pe}");
     // Full rate is the control rate, and its samples at 20 Hz multiples are the recording's.
     let full = e.full_rate.unwrap();
@@ -170,7 +192,7 @@ fn payload_and_position_mode_make_tracking_worse() {
     let tr = one();
     let err = |mode, kg| {
         let r = execute(&p, mode, kg, &tr, &tr, 1.0, 5).unwrap();
-        sim::metrics::pos_error(&r.desired, &r.achieved).unwrap()
+        pos_error(&r.desired, &r.achieved)
     };
     let base = err(Mode::PositionWId, 0.0);
     assert!(err(Mode::PositionWId, 2.0) > base);

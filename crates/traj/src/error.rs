@@ -21,6 +21,14 @@ pub enum TrajError {
         len: usize,
         min: usize,
     },
+    /// A trajectory sample is NaN or infinite.
+    #[error("{what}: non-finite value {value} at sample {sample}, joint `{joint}`")]
+    NonFiniteSample {
+        what: &'static str,
+        sample: usize,
+        joint: String,
+        value: f64,
+    },
     /// A value is NaN or infinite.
     #[error("{what}: non-finite value {value} at index {index}")]
     NonFinite {

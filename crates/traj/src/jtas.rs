@@ -382,8 +382,9 @@ mod tests {
         cmd.vel[(2, 1)] = f64::NAN;
         assert!(matches!(
             Interpolator::new(&cmd, Channels::ALL, &[0.0, 0.0]),
-            Err(TrajError::NonFinite {
+            Err(TrajError::NonFiniteSample {
                 what: "trajectory vel",
+                sample: 2,
                 ..
             })
         ));

@@ -9,8 +9,10 @@
 //!   the plant at its inner-loop rate;
 //! - [`timing`]: C2 time parameterisation of a waypoint path to a maximum joint speed;
 //! - [`generator`]: functional pick-and-place motions over the front/side workspace;
-//! - [`sets`]: seeded, order-independent training and evaluation sets that never overlap.
+//! - [`sets`]: seeded, order-independent training and evaluation sets that never overlap;
+//! - [`csv`]: the trajectory CSV format every command reads and writes.
 
+pub mod csv;
 mod error;
 pub mod generator;
 pub mod jtas;

@@ -4,7 +4,7 @@ use nalgebra::DMatrix;
 use robot::JointLimit;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_finite, check_positive, TrajError};
+use crate::error::{check_positive, TrajError};
 
 /// A joint-space trajectory sampled every `dt` seconds.
 ///
@@ -88,7 +88,14 @@ impl Trajectory {
                     got: m.nrows(),
                 });
             }
-            check_finite(what, m.as_slice())?;
+            if let Some(k) = m.iter().position(|v| !v.is_finite()) {
+                return Err(TrajError::NonFiniteSample {
+                    what,
+                    sample: k % t,
+                    joint: self.joints[k / t].clone(),
+                    value: m[k],
+                });
+            }
         }
         Ok(())
     }
@@ -137,6 +144,7 @@ mod tests {
             upper: 1.0,
             velocity: 2.0,
             effort: 10.0,
+            acceleration: None,
         }
     }
 
@@ -172,13 +180,15 @@ mod tests {
             })
         ));
         t.acc[(0, 0)] = f64::NAN;
-        assert!(matches!(
-            t.validate(),
-            Err(TrajError::NonFinite {
+        match t.validate() {
+            Err(TrajError::NonFiniteSample {
                 what: "trajectory acc",
-                ..
-            })
-        ));
+                sample: 0,
+                joint,
+                value,
+            }) => assert!(joint == "a" && value.is_nan()),
+            other => panic!("expected NonFiniteSample, got {other:?}"),
+        }
         let empty = Trajectory::zeros(0.05, vec!["a".into()], 0);
         assert!(matches!(empty.validate(), Err(TrajError::TooShort { .. })));
         let mut wrong = Trajectory::zeros(0.05, vec!["a".into()], 3);

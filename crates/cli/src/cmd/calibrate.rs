@@ -2,7 +2,9 @@
 //! to the real robot's figures with the calibration checks (see CALIBRATION.md).
 
 use crate::cmd::collect::load_profile;
-use sim::calibrate::{run as calibrate, CalibrateOptions};
+use eval::calibrate::{run as calibrate, CalibrateOptions};
+use eval::EvalError;
+use record::RecordError;
 use sim::SimError;
 use std::path::PathBuf;
 
@@ -26,6 +28,10 @@ pub struct Args {
 pub enum CalibrateError {
     #[error(transparent)]
     Sim(#[from] SimError),
+    #[error(transparent)]
+    Eval(#[from] EvalError),
+    #[error(transparent)]
+    Record(#[from] RecordError),
     #[error("cannot encode the report: {0}")]
     Json(#[from] serde_json::Error),
 }
@@ -47,7 +53,7 @@ pub fn run(args: &Args) -> Result<(), CalibrateError> {
     println!("({:.1} s)", start.elapsed().as_secs_f64());
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&report)?;
-        sim::write_atomic(path, text.as_bytes())?;
+        record::write_atomic(path, text.as_bytes())?;
     }
     Ok(())
 }

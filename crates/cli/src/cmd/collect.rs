@@ -3,10 +3,10 @@
 //! Deterministic for a seed, whatever the number of threads.
 
 use crate::progress::Bars;
-use sim::{Dataset, DatasetMeta, Mode, Profile, SimError, DATASET_VERSION};
+use record::RecordError;
+use sim::{Mode, Profile, SimError};
 use std::path::PathBuf;
 use std::time::Instant;
-use traj::{GenConfig, TrajError};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -35,7 +35,7 @@ pub enum CollectError {
     #[error(transparent)]
     Sim(#[from] SimError),
     #[error(transparent)]
-    Traj(#[from] TrajError),
+    Record(#[from] RecordError),
     #[error("--mode `{0}` is not one of position, position_w_id, torque")]
     Mode(String),
 }
@@ -54,7 +54,8 @@ pub fn run(args: &Args) -> Result<(), CollectError> {
     let start = Instant::now();
     let bars = Bars::new();
     let bar = bars.counter("collect", 0);
-    let data = dataset(
+    record::check_target(&args.out)?;
+    let data = sim::dataset(
         &profile,
         args.minutes,
         args.seed,
@@ -80,36 +81,4 @@ pub fn run(args: &Args) -> Result<(), CollectError> {
         start.elapsed().as_secs_f64()
     );
     Ok(())
-}
-
-/// Generate `minutes` of functional training motions (training seed domain) and execute them
-/// on the plant in parallel, deterministically. `progress(done, total)` may be called from
-/// worker threads.
-pub fn dataset(
-    profile: &Profile,
-    minutes: f64,
-    seed: u64,
-    mode: Mode,
-    payload_kg: f64,
-    progress: impl Fn(usize, usize) + Sync,
-) -> Result<Dataset, CollectError> {
-    let model = profile.model()?;
-    let motions = traj::training_set(&model, &GenConfig::default(), minutes, seed)?;
-    let total = motions.len();
-    let records = sim::collect(profile, &motions, mode, payload_kg, seed, |done| {
-        progress(done, total)
-    })?;
-    let first = &motions[0].traj;
-    Ok(Dataset {
-        meta: DatasetMeta {
-            version: DATASET_VERSION,
-            robot: model.name().to_string(),
-            dt: first.dt,
-            joints: first.joints.clone(),
-            profile: profile.name.clone(),
-            seed,
-            mode: mode.name().to_string(),
-        },
-        records,
-    })
 }

@@ -1,6 +1,6 @@
 //! `foresight export`: a dataset file to CSV (`meta.json`, `records.csv`, `samples.csv`).
 
-use sim::{Dataset, SimError};
+use record::{Dataset, RecordError};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -12,7 +12,7 @@ pub struct Args {
     out: PathBuf,
 }
 
-pub fn run(args: &Args) -> Result<(), SimError> {
+pub fn run(args: &Args) -> Result<(), RecordError> {
     let dataset = Dataset::load(&args.dataset)?;
     dataset.export_csv(&args.out)?;
     println!(

@@ -1,22 +1,22 @@
 //! `foresight feedforward`: desired trajectory CSV in, feed-forward command CSV out.
 //!
-//! CSV format (both directions): a header `t,<joint>_pos...,<joint>_vel...,<joint>_acc...`
-//! (N joints each, in the model's joint order), then one row per sample: time (s), positions
-//! (rad), velocities (rad/s), accelerations (rad/s²). Samples must be equally spaced at the
-//! model's dt. In the output, `_pos`/`_vel` are the commands θf, θ̇f and `_acc` is the desired
-//! θ̈d passed through (the models do not predict accelerations). Commands are smoothed
-//! (Savitzky–Golay, window 21, order 2) and checked against the built-in Baxter joint limits;
-//! clamps are reported on stderr. `--raw` skips both and says so.
+//! The CSV format is `traj::csv` (both directions; the input's time base is kept). In the
+//! output, `_pos`/`_vel` are the commands θf, θ̇f and `_acc` is the desired θ̈d (clamped to
+//! the acceleration limit where one is known). Commands are smoothed (Savitzky–Golay, window
+//! 21, order 2), blended onto the goal over the last 0.25 s, and checked against the joint
+//! limits recorded in the model file (or `--urdf`'s). An output in which more than
+//! `--max-clamp` of the values had to be clamped is refused unless `--allow-clamp` is given.
+//! `--raw` skips the filter, the goal blend and the limit check, and says so.
 
-use learn::{commands_raw, deploy, feedforward, LearnError, ModelFile};
-use nalgebra::DMatrix;
-use robot::Model;
-use std::path::{Path, PathBuf};
-use traj::Trajectory;
+use deploy::{commands_raw, feedforward, DeployError, ModelFile, Net};
+use record::RecordError;
+use robot::JointLimit;
+use std::path::PathBuf;
+use traj::csv::CsvError;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Trained model (.safetensors).
+    /// Trained inverse model (.safetensors).
     #[arg(long)]
     model: PathBuf,
     /// Desired trajectory CSV.
@@ -25,189 +25,106 @@ pub struct Args {
     /// Output command CSV.
     #[arg(long)]
     out: PathBuf,
-    /// Raw model output: no Savitzky–Golay filter, no limit check.
+    /// Joint limits from this URDF instead of the model file's (with --base and --tip).
+    #[arg(long, requires_all = ["base", "tip"])]
+    urdf: Option<PathBuf>,
+    /// Base link of the chain in --urdf.
+    #[arg(long)]
+    base: Option<String>,
+    /// Tip link of the chain in --urdf.
+    #[arg(long)]
+    tip: Option<String>,
+    /// Raw model output: no Savitzky–Golay filter, no goal blend, no limit check.
     #[arg(long)]
     raw: bool,
+    /// Write the output even when more than --max-clamp of the values were clamped.
+    #[arg(long)]
+    allow_clamp: bool,
+    /// Largest fraction of clamped values accepted without --allow-clamp.
+    #[arg(long, default_value_t = 0.01)]
+    max_clamp: f64,
 }
 
 #[derive(Debug, thiserror::Error)]
 pub enum FeedforwardCmdError {
     #[error(transparent)]
-    Learn(#[from] LearnError),
-    #[error("{path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("{path}, line {line}: {what}")]
-    Csv {
-        path: PathBuf,
-        line: usize,
-        what: String,
-    },
-    #[error("the model's joints {model:?} are not the built-in Baxter arm's {robot:?}")]
+    Deploy(#[from] DeployError),
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    #[error(transparent)]
+    Csv(#[from] CsvError),
+    #[error(transparent)]
+    Robot(#[from] robot::RobotError),
+    #[error("--out {0} is the input file")]
+    OutIsInput(PathBuf),
+    #[error("the URDF chain's joints {urdf:?} are not the model's {model:?}")]
     Joints {
         model: Vec<String>,
-        robot: Vec<String>,
+        urdf: Vec<String>,
     },
+    #[error(
+        "{clamped} of {values} command values ({:.1} %) had to be clamped to the joint limits; \
+         the commands would not be what the model learned. Nothing written; pass --allow-clamp \
+         to write them anyway",
+        100.0 * *clamped as f64 / *values as f64
+    )]
+    Clamped { clamped: usize, values: usize },
 }
 
-fn csv_err(path: &Path, line: usize, what: impl Into<String>) -> FeedforwardCmdError {
-    FeedforwardCmdError::Csv {
-        path: path.to_path_buf(),
-        line,
-        what: what.into(),
-    }
-}
-
-/// Reads the CSV format described in the module docs.
-pub fn read_csv(path: &Path) -> Result<Trajectory, FeedforwardCmdError> {
-    let text = std::fs::read_to_string(path).map_err(|source| FeedforwardCmdError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines.next().ok_or_else(|| csv_err(path, 1, "empty file"))?;
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    if cols.len() < 4 || !(cols.len() - 1).is_multiple_of(3) || cols[0] != "t" {
-        return Err(csv_err(
-            path,
-            1,
-            "header must be t,<joint>_pos...,<joint>_vel...,<joint>_acc...",
-        ));
-    }
-    let n = (cols.len() - 1) / 3;
-    let mut joints = Vec::with_capacity(n);
-    for j in 0..n {
-        let name = cols[1 + j].strip_suffix("_pos").ok_or_else(|| {
-            csv_err(
-                path,
-                1,
-                format!("column `{}` must end in _pos", cols[1 + j]),
-            )
-        })?;
-        for (k, suffix) in [(1, "_vel"), (2, "_acc")] {
-            if cols[1 + k * n + j] != format!("{name}{suffix}") {
-                return Err(csv_err(
-                    path,
-                    1,
-                    format!("column {} must be {name}{suffix}", 2 + k * n + j),
-                ));
-            }
-        }
-        joints.push(name.to_string());
-    }
-    let mut rows: Vec<Vec<f64>> = Vec::new();
-    for (i, l) in lines {
-        let vals = l
-            .split(',')
-            .enumerate()
-            .map(|(c, v)| {
-                v.trim()
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| {
-                        let col = cols.get(c).copied().unwrap_or("(beyond the header)");
-                        let what = format!("column `{col}`: `{}` is not a finite number", v.trim());
-                        csv_err(path, i + 1, what)
-                    })
-            })
-            .collect::<Result<Vec<f64>, _>>()?;
-        if vals.len() != cols.len() {
-            return Err(csv_err(
-                path,
-                i + 1,
-                format!("{} values, header has {}", vals.len(), cols.len()),
-            ));
-        }
-        rows.push(vals);
-    }
-    if rows.len() < 2 {
-        return Err(csv_err(path, 2, "need at least 2 samples"));
-    }
-    let dt = rows[1][0] - rows[0][0];
-    if let Some(k) = (1..rows.len()).find(|&k| {
-        ((rows[k][0] - rows[k - 1][0]) - dt).abs() > 1e-6 * dt.abs().max(1.0) || dt <= 0.0
-    }) {
-        return Err(csv_err(
-            path,
-            k + 2,
-            format!("time step differs from the first one ({dt} s)"),
-        ));
-    }
-    let m = |k: usize| DMatrix::from_fn(rows.len(), n, |r, j| rows[r][1 + k * n + j]);
-    Ok(Trajectory {
-        dt,
-        joints,
-        pos: m(0),
-        vel: m(1),
-        acc: m(2),
-    })
-}
-
-/// Writes the CSV format described in the module docs (temporary file, then rename).
-pub fn write_csv(path: &Path, tr: &Trajectory) -> Result<(), FeedforwardCmdError> {
-    let mut s = String::from("t");
-    for suffix in ["_pos", "_vel", "_acc"] {
-        for j in &tr.joints {
-            s.push_str(&format!(",{j}{suffix}"));
-        }
-    }
-    s.push('\n');
-    for t in 0..tr.len() {
-        s.push_str(&format!("{}", t as f64 * tr.dt));
-        for m in [&tr.pos, &tr.vel, &tr.acc] {
-            for j in 0..tr.dof() {
-                s.push_str(&format!(",{}", m[(t, j)]));
-            }
-        }
-        s.push('\n');
-    }
-    let tmp = path.with_extension("csv.tmp");
-    let io = |source| FeedforwardCmdError::Io {
-        path: path.to_path_buf(),
-        source,
+/// The limits to apply: `--urdf`'s chain, or the model file's.
+fn limits(args: &Args, model: &ModelFile) -> Result<Vec<JointLimit>, FeedforwardCmdError> {
+    let (Some(urdf), Some(base), Some(tip)) = (&args.urdf, &args.base, &args.tip) else {
+        return Ok(model.robot.limits.clone());
     };
-    std::fs::write(&tmp, s).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    let arm = robot::Model::from_urdf_file(urdf, base, tip)?;
+    if arm.joint_names() != model.joints.as_slice() {
+        return Err(FeedforwardCmdError::Joints {
+            model: model.joints.clone(),
+            urdf: arm.joint_names().to_vec(),
+        });
+    }
+    Ok(arm.limits().to_vec())
 }
 
 pub fn run(args: &Args) -> Result<(), FeedforwardCmdError> {
+    if args.out == args.input {
+        return Err(FeedforwardCmdError::OutIsInput(args.out.clone()));
+    }
+    record::check_target(&args.out)?;
     let model = ModelFile::load(&args.model)?;
-    let net = deploy::Net::new(&model)?;
-    let desired = read_csv(&args.input)?;
+    let net = Net::new(&model)?;
+    let desired = traj::csv::read(&args.input)?;
     let cmd = if args.raw {
-        eprintln!("feedforward: --raw: Savitzky-Golay filter and joint-limit check skipped");
-        commands_raw(&net, &mut net.workspace(), &desired)?
+        eprintln!(
+            "feedforward: --raw: Savitzky-Golay filter, goal blend and joint-limit check skipped"
+        );
+        commands_raw(&net, &mut net.workspace(), &desired.traj)?
     } else {
-        let robot = Model::baxter_left();
-        if robot.joint_names() != model.joints.as_slice() {
-            return Err(FeedforwardCmdError::Joints {
-                model: model.joints.clone(),
-                robot: robot.joint_names().to_vec(),
-            });
-        }
-        let (cmd, report) = feedforward(&net, &desired, robot.limits())?;
+        let (cmd, report) = feedforward(&net, &desired.traj, &limits(args, &model)?)?;
         eprintln!(
             "feedforward: Savitzky-Golay window {}, order 2; {} values clamped to joint limits",
             report.filter_window,
             report.total()
         );
         for (j, name) in report.joints.iter().enumerate() {
-            if report.pos_clamped[j] + report.vel_clamped[j] > 0 {
-                eprintln!(
-                    "  {name}: {} positions, {} velocities clamped",
-                    report.pos_clamped[j], report.vel_clamped[j]
-                );
+            let (p, v, a) = (
+                report.pos_clamped[j],
+                report.vel_clamped[j],
+                report.acc_clamped[j],
+            );
+            if p + v + a > 0 {
+                eprintln!("  {name}: {p} positions, {v} velocities, {a} accelerations clamped");
             }
+        }
+        if report.fraction(cmd.len()) > args.max_clamp && !args.allow_clamp {
+            return Err(FeedforwardCmdError::Clamped {
+                clamped: report.total(),
+                values: 3 * cmd.len() * cmd.dof(),
+            });
         }
         cmd
     };
-    write_csv(&args.out, &cmd)?;
+    record::write_atomic_with(&args.out, |w| traj::csv::write(w, &cmd, desired.t0))?;
     println!(
         "wrote {} commands for {} joints to {}",
         cmd.len(),
@@ -215,54 +132,4 @@ pub fn run(args: &Args) -> Result<(), FeedforwardCmdError> {
         args.out.display()
     );
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn read(text: &str) -> Result<Trajectory, FeedforwardCmdError> {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("desired.csv");
-        std::fs::write(&path, text).unwrap();
-        read_csv(&path)
-    }
-
-    #[test]
-    fn reads_a_trajectory_and_names_the_bad_cell() {
-        let head = "t,a_pos,b_pos,a_vel,b_vel,a_acc,b_acc\n";
-        let tr = read(&format!("{head}0,1,2,3,4,5,6\n0.05,1.5,2,3,4,5,6\n")).unwrap();
-        assert_eq!(
-            (tr.dt, tr.joints.clone()),
-            (0.05, vec!["a".into(), "b".into()])
-        );
-        assert_eq!(
-            (tr.pos[(1, 0)], tr.vel[(0, 1)], tr.acc[(1, 1)]),
-            (1.5, 4.0, 6.0)
-        );
-
-        let e = read(&format!("{head}0,1,2,3,4,5,6\n0.05,1,2,3,NaN,5,6\n"))
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("desired.csv, line 3"), "{e}");
-        assert!(
-            e.contains("column `b_vel`: `NaN` is not a finite number"),
-            "{e}"
-        );
-
-        let e = read("t,a_pos,a_acc,a_vel\n0,1,2,3\n")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("line 1") && e.contains("must be a_vel"), "{e}");
-        let e = read(&format!("{head}0,1,2,3,4,5,6\n0.05,1,2,3\n"))
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("line 3: 4 values, header has 7"), "{e}");
-        let e = read(&format!(
-            "{head}0,1,2,3,4,5,6\n0.05,1,2,3,4,5,6\n0.2,1,2,3,4,5,6\n"
-        ))
-        .unwrap_err()
-        .to_string();
-        assert!(e.contains("line 4: time step differs"), "{e}");
-    }
 }

@@ -1,7 +1,7 @@
 //! `foresight models`: the five architectures with their parameter counts and the paper's
 //! optimiser settings; `--json` prints `{NAME: {"params": N, ...}}`.
 
-use learn::Arch;
+use deploy::Arch;
 use serde_json::{json, Map, Value};
 
 #[derive(clap::Args, Debug)]
@@ -16,14 +16,14 @@ pub fn run(args: &Args) -> Result<(), std::convert::Infallible> {
         let mut all = Map::new();
         for a in Arch::ALL {
             let mut v = json!({
-                "params": a.params(),
-                "structure": a.describe(),
+                "params": a.params_for(7),
+                "structure": a.describe(7),
                 "lr": a.paper_lr(),
                 "batch": a.paper_batch(),
                 "sequence": a.is_sequence(),
             });
             if a == Arch::FinDwh {
-                v["fin_params"] = Value::from(Arch::Fin.params());
+                v["fin_params"] = Value::from(Arch::Fin.params_for(7));
             }
             all.insert(a.name().to_string(), v);
         }
@@ -38,15 +38,15 @@ pub fn run(args: &Args) -> Result<(), std::convert::Infallible> {
         println!(
             "{:<8} {:>7}  {:>7.1e} {:>5}  {}",
             a.name(),
-            a.params(),
+            a.params_for(7),
             a.paper_lr(),
             a.paper_batch(),
-            a.describe()
+            a.describe(7)
         );
     }
     println!(
         "fin_dwh counts its DWH only; its frozen FIN adds {}.",
-        Arch::Fin.params()
+        Arch::Fin.params_for(7)
     );
     println!(
         "rnn: the paper reports 7,772; its described structure (h = 14, with biases) has 8,476."

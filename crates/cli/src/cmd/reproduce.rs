@@ -10,13 +10,15 @@
 //!
 //! The same seed gives the same dataset, weights and report numbers (runtimes aside).
 
-use crate::cmd::collect::{dataset, CollectError};
 use crate::progress::Bars;
-use eval::{EvalError, Methods, Scale, Setup};
-use learn::{Arch, LearnError, ModelFile, RunOptions, TrainConfig};
-use sim::calibrate::{run as calibrate, CalibrateOptions};
-use sim::{Dataset, Mode, Profile, SimError};
+use eval::calibrate::{run as calibrate, CalibrateOptions};
+use eval::{EvalError, Learned, Scale, Setup};
+use indicatif::ProgressBar;
+use record::RecordError;
+use sim::{Mode, Profile, SimError};
+use std::collections::HashMap;
 use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
@@ -27,12 +29,17 @@ pub struct Args {
     /// Seed of the training data, the weights and the held-out evaluation.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Where the report goes (REPORT.md, results.json, figures, calibration.json).
-    #[arg(long, default_value = "report")]
-    out: PathBuf,
-    /// Where the dataset and the trained models go.
-    #[arg(long, default_value = "data/reproduce")]
-    work: PathBuf,
+    /// Where the report goes (REPORT.md, results.json, figures, calibration.json); default
+    /// `report`, or `report-quick` with --quick so the committed full report stays.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Where the dataset and the trained models go (default `data/reproduce`, or
+    /// `data/reproduce-quick` with --quick).
+    #[arg(long)]
+    work: Option<PathBuf>,
+    /// Worker threads (default: every core); candle's matmul stays single-threaded.
+    #[arg(long)]
+    threads: Option<usize>,
     /// Robot time of training data (minutes); default 45, or 10 with --quick.
     #[arg(long)]
     minutes: Option<f64>,
@@ -43,13 +50,7 @@ pub enum ReproduceError {
     #[error(transparent)]
     Sim(#[from] SimError),
     #[error(transparent)]
-    Collect(#[from] CollectError),
-    #[error("training {arch}: {source}")]
-    Learn {
-        arch: &'static str,
-        #[source]
-        source: LearnError,
-    },
+    Record(#[from] RecordError),
     #[error(transparent)]
     Eval(#[from] EvalError),
     #[error("cannot encode the calibration report: {0}")]
@@ -62,21 +63,21 @@ pub enum ReproduceError {
     },
 }
 
-/// One model of the training stage: its file name, architecture and options.
-struct Job {
-    key: &'static str,
-    arch: Arch,
-    cfg: TrainConfig,
-}
-
 pub fn run(args: &Args) -> Result<(), ReproduceError> {
     // candle is fastest single-threaded on these small tensors; parallelism comes from
     // training two models at once and from rayon over plant runs.
-    crate::threads::single_threaded_candle();
+    learn::threads::configure(args.threads);
     let start = Instant::now();
     let bars = Bars::new();
     let profile = Profile::baxter();
-    for dir in [&args.out, &args.work] {
+    let (out, work) = if args.quick {
+        ("report-quick", "data/reproduce-quick")
+    } else {
+        ("report", "data/reproduce")
+    };
+    let out = args.out.clone().unwrap_or_else(|| out.into());
+    let work = args.work.clone().unwrap_or_else(|| work.into());
+    for dir in [&out, &work] {
         std::fs::create_dir_all(dir).map_err(|source| ReproduceError::Dir {
             path: dir.clone(),
             source,
@@ -99,12 +100,12 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
         report.baseline.extra_s.mean
     ));
     let text = serde_json::to_string_pretty(&report)?;
-    sim::write_atomic(&args.out.join("calibration.json"), text.as_bytes())?;
+    record::write_atomic(&out.join("calibration.json"), text.as_bytes())?;
 
     // 2. Collect.
     let minutes = args.minutes.unwrap_or(if args.quick { 10.0 } else { 45.0 });
     let bar = bars.counter("collect", 0);
-    let data = dataset(
+    let data = sim::dataset(
         &profile,
         minutes,
         args.seed,
@@ -116,11 +117,29 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
         },
     )?;
     bar.finish_with_message(format!("collect: {} trajectories", data.records.len()));
-    data.save(&args.work.join("train.fsd"))?;
+    data.save(&work.join("train.fsd"))?;
 
-    // 3. Train.
-    let models = train_all(args, &data, &bars)?;
-    let get = |key: &str| models.iter().find(|(k, _)| *k == key).map(|(_, m)| m);
+    // 3. Train, one bar per model, fed by learn's per-epoch reports.
+    let lines: Arc<Mutex<HashMap<Learned, ProgressBar>>> = Arc::default();
+    for m in Learned::PHASES.iter().flatten() {
+        let bar = bars.epochs(m.key(), m.config(args.seed).epochs as u64);
+        lines.lock().expect("bars").insert(*m, bar);
+    }
+    let shown = lines.clone();
+    let trained = eval::train_all(
+        &data,
+        args.seed,
+        &work,
+        Arc::new(move |m, e| {
+            if let Some(bar) = shown.lock().expect("bars").get(&m) {
+                bar.set_position(e.done as u64);
+                bar.set_message(format!("val {:.3e} best {:.3e}", e.val_mse, e.best_val));
+                if e.stopped || e.done == e.epochs {
+                    bar.finish();
+                }
+            }
+        }),
+    )?;
 
     // 4. Evaluate and write the report.
     let scale = if args.quick {
@@ -139,15 +158,8 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
         seed: args.seed,
         progress: &progress,
     };
-    let methods = Methods {
-        fc: get("fc"),
-        rnn: get("rnn"),
-        dwh: get("dwh"),
-        fin_dwh: get("fin_dwh"),
-        fin_dwh_unfrozen: get("fin_dwh_unfrozen"),
-    };
-    let (results, examples) = eval::run_all(&setup, &methods, &scale)?;
-    eval::write_report(&args.out, &results, Some(&examples))?;
+    let (results, examples) = eval::run_all(&setup, &trained.methods(), &scale)?;
+    eval::write_report(&out, &results, Some(&examples))?;
     bar.finish_with_message("evaluate: done");
 
     let row = |key: &str| results.methods.get(key).map(|m| m.pos.mean);
@@ -159,73 +171,8 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
     }
     println!(
         "report: {} ({:.0} s)",
-        args.out.join(eval::REPORT_MD).display(),
+        out.join(eval::REPORT_MD).display(),
         start.elapsed().as_secs_f64()
     );
     Ok(())
-}
-
-/// Train every model, two at a time: FIN with FC, then DWH with RNN, then the two FIN-DWH
-/// variants, which both start from the trained FIN.
-fn train_all(
-    args: &Args,
-    data: &Dataset,
-    bars: &Bars,
-) -> Result<Vec<(&'static str, ModelFile)>, ReproduceError> {
-    let job = |key, arch, train_fin| {
-        // The budgeted preset in both modes; --quick saves its time on data and evaluation.
-        let base = TrainConfig::fast(arch);
-        Job {
-            key,
-            arch,
-            cfg: TrainConfig {
-                seed: args.seed,
-                train_fin,
-                ..base
-            },
-        }
-    };
-    let phases = [
-        [job("fin", Arch::Fin, false), job("fc", Arch::Fc, false)],
-        [job("dwh", Arch::Dwh, false), job("rnn", Arch::Rnn, false)],
-        [
-            job("fin_dwh", Arch::FinDwh, false),
-            job("fin_dwh_unfrozen", Arch::FinDwh, true),
-        ],
-    ];
-    let mut done: Vec<(&'static str, ModelFile)> = Vec::new();
-    for phase in phases {
-        let fin = done
-            .iter()
-            .find(|(k, _)| *k == "fin")
-            .map(|(_, m)| m.clone());
-        let trained = std::thread::scope(|s| {
-            let handles: Vec<_> = phase
-                .iter()
-                .map(|j| {
-                    let fin = fin.clone();
-                    let bar = bars.counter(j.key, j.cfg.epochs as u64);
-                    s.spawn(move || {
-                        let out = args.work.join(format!("{}.safetensors", j.key));
-                        let opts = RunOptions {
-                            bar: Some(bar),
-                            ..RunOptions::default()
-                        };
-                        learn::train(j.arch, data, &j.cfg, fin.as_ref(), &out, &opts)
-                            .map(|m| (j.key, m))
-                            .map_err(|source| ReproduceError::Learn {
-                                arch: j.key,
-                                source,
-                            })
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
-                .collect::<Result<Vec<_>, _>>()
-        })?;
-        done.extend(trained);
-    }
-    Ok(done)
 }

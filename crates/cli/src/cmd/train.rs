@@ -5,9 +5,11 @@
 //! any of them can be overridden. FIN-DWH takes a trained `--fin`, or trains one first
 //! (`<out stem>.fin.safetensors`).
 
-use learn::{Arch, LearnError, ModelFile, RunOptions, TrainConfig};
-use sim::{Dataset, SimError};
+use deploy::{Arch, DeployError, ModelFile};
+use learn::{Epoch, LearnError, RunOptions, TrainConfig};
+use record::{Dataset, RecordError};
 use std::path::PathBuf;
+use std::sync::Arc;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -47,12 +49,15 @@ pub struct Args {
     /// Epochs without improvement before early stopping.
     #[arg(long)]
     patience: Option<usize>,
-    /// Seed of initialisation, split and shuffling.
-    #[arg(long)]
-    seed: Option<u64>,
+    /// Seed of initialisation, split and shuffling (the same default as `reproduce`).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// FIN-DWH ablation: train the FIN jointly instead of freezing it.
     #[arg(long)]
     train_fin: bool,
+    /// Worker threads (default: every core); candle's matmul stays single-threaded.
+    #[arg(long)]
+    threads: Option<usize>,
     /// Continue from the checkpoint `<out>.ckpt` when it exists.
     #[arg(long)]
     resume: bool,
@@ -64,13 +69,33 @@ pub struct Args {
 #[derive(Debug, thiserror::Error)]
 pub enum TrainCmdError {
     #[error(transparent)]
-    Sim(#[from] SimError),
+    Record(#[from] RecordError),
+    #[error(transparent)]
+    Deploy(#[from] DeployError),
     #[error(transparent)]
     Learn(#[from] LearnError),
+    #[error("--{option} applies to fin-dwh only; --model is {model}")]
+    NotFinDwh { option: &'static str, model: Arch },
+    #[error("--out {0} is the dataset given with --data")]
+    OutIsInput(PathBuf),
 }
 
 pub fn run(args: &Args) -> Result<(), TrainCmdError> {
-    crate::threads::single_threaded_candle();
+    if args.model != Arch::FinDwh {
+        for (set, option) in [(args.fin.is_some(), "fin"), (args.train_fin, "train-fin")] {
+            if set {
+                return Err(TrainCmdError::NotFinDwh {
+                    option,
+                    model: args.model,
+                });
+            }
+        }
+    }
+    if args.out == args.data {
+        return Err(TrainCmdError::OutIsInput(args.out.clone()));
+    }
+    learn::threads::configure(args.threads);
+    learn::train::check_outputs(&args.out)?;
     let data = Dataset::load(&args.data)?;
     let fin = args.fin.as_deref().map(ModelFile::load).transpose()?;
     let base = if args.quick {
@@ -87,25 +112,44 @@ pub fn run(args: &Args) -> Result<(), TrainCmdError> {
         l2: args.l2.unwrap_or(base.l2),
         val_frac: args.val_frac.unwrap_or(base.val_frac),
         patience: args.patience.unwrap_or(base.patience),
-        seed: args.seed.unwrap_or(base.seed),
+        seed: args.seed,
         train_fin: args.train_fin,
     };
+    let bar = crate::progress::Bars::new().epochs(args.model.name(), cfg.epochs as u64);
+    if args.quiet {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let shown = bar.clone();
     let opts = RunOptions {
-        progress: !args.quiet,
-        bar: None,
+        progress: Some(Arc::new(move |e: &Epoch| {
+            shown.set_prefix(e.arch.name());
+            shown.set_length(e.epochs as u64);
+            shown.set_position(e.done as u64);
+            shown.set_message(format!(
+                "train {:.3e} val {:.3e} best {:.3e}",
+                e.train_mse, e.val_mse, e.best_val
+            ));
+        })),
         resume: args.resume,
     };
     let start = std::time::Instant::now();
     let m = learn::train(args.model, &data, &cfg, fin.as_ref(), &args.out, &opts)?;
-    let info = m.train.as_ref().expect("a trained model has training info");
+    bar.finish();
+    let Some(info) = m.train.as_ref() else {
+        unreachable!("learn::train records its provenance")
+    };
+    let lti = if m.arch.is_sequence() && m.arch != Arch::Rnn {
+        format!(", {} unstable LTI pairs", info.unstable_lti_pairs)
+    } else {
+        String::new()
+    };
     println!(
-        "{}: {} parameters, {} epochs, best validation MSE {:.4e} (epoch {}), {} unstable LTI pairs, {:.1} s -> {}",
+        "{}: {} parameters, {} epochs, best validation MSE {:.4e} (epoch {}){lti}, {:.1} s -> {}",
         m.arch,
         m.params.count(),
         info.epochs,
         info.best_val_loss,
         info.best_epoch,
-        info.unstable_lti_pairs,
         start.elapsed().as_secs_f64(),
         args.out.display()
     );

@@ -4,7 +4,7 @@
 use super::execute::baseline_and_fin_dwh;
 use super::main_table::simulator;
 use super::path::eef_positions;
-use super::{Methods, Setup};
+use super::setup::{Methods, Setup};
 use crate::EvalError;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};

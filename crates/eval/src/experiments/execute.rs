@@ -1,11 +1,11 @@
 //! Running one method over many motions: feed-forward commands (sequential, timed), plant
-//! runs (parallel, deterministic), and the per-trajectory metrics of `sim::metrics`.
+//! runs (parallel, deterministic), and the per-trajectory metrics of [`crate::metrics`].
 
-use super::Setup;
+use super::setup::Setup;
 use crate::results::{Improvement, MethodSummary};
 use crate::stat::Stat;
 use crate::EvalError;
-use learn::ModelFile;
+use deploy::ModelFile;
 use rayon::prelude::*;
 use robot::{Data, JointLimit, Model};
 use sim::{ExecuteOptions, Execution, Mode, Simulator};
@@ -42,7 +42,7 @@ pub(crate) struct Evaluated {
 }
 
 /// Feed-forward for every motion, one at a time so each call is timed alone. The deployable
-/// network is built once, outside the timing; each timed call is `learn::feedforward` (model,
+/// network is built once, outside the timing; each timed call is `deploy::feedforward` (model,
 /// Savitzky–Golay filter, limit check) for one trajectory.
 pub(crate) fn feedforward_all(
     model: &ModelFile,
@@ -51,13 +51,13 @@ pub(crate) fn feedforward_all(
     limits: &[JointLimit],
 ) -> Result<Commands, EvalError> {
     let learn_err = |index: usize| {
-        move |source| EvalError::Learn {
+        move |source| EvalError::Deploy {
             method: key.to_string(),
             index,
             source: Box::new(source),
         }
     };
-    let net = learn::deploy::Net::new(model).map_err(learn_err(0))?;
+    let net = deploy::Net::new(model).map_err(learn_err(0))?;
     let mut out = Commands {
         commands: Vec::with_capacity(motions.len()),
         runtime_s: Vec::new(),
@@ -66,7 +66,7 @@ pub(crate) fn feedforward_all(
     for (index, m) in motions.iter().enumerate() {
         let start = Instant::now();
         let (command, report) =
-            learn::feedforward(&net, &m.traj, limits).map_err(learn_err(index))?;
+            deploy::feedforward(&net, &m.traj, limits).map_err(learn_err(index))?;
         out.runtime_s.push(start.elapsed().as_secs_f64());
         out.clamped += report.total();
         out.commands.push(command);
@@ -75,30 +75,11 @@ pub(crate) fn feedforward_all(
 }
 
 /// Per-trajectory metrics of executions against their desired trajectories.
-pub(crate) fn metrics(
-    arm: &Model,
-    key: &str,
-    executions: &[Execution],
-) -> Result<Vec<[f64; 4]>, EvalError> {
+pub(crate) fn metrics(arm: &Model, executions: &[Execution]) -> Result<Vec<[f64; 4]>, EvalError> {
     let mut data = Data::new(arm);
     executions
         .iter()
-        .enumerate()
-        .map(|(index, e)| {
-            let r = &e.recording;
-            let sim_err = |source| EvalError::Sim {
-                method: key.to_string(),
-                index,
-                source: Box::new(source),
-            };
-            Ok([
-                sim::metrics::pos_error(&r.desired, &r.achieved).map_err(sim_err)?,
-                sim::metrics::vel_error(&r.desired, &r.achieved).map_err(sim_err)?,
-                sim::metrics::eef_error_cm(arm, &mut data, &r.desired, &r.achieved)
-                    .map_err(sim_err)?,
-                r.extra_s,
-            ])
-        })
+        .map(|e| crate::metrics::recording(arm, &mut data, &e.recording))
         .collect()
 }
 
@@ -147,7 +128,7 @@ pub(crate) fn evaluate(
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let metrics = metrics(sim.arm(), key, &executions)?;
+    let metrics = metrics(sim.arm(), &executions)?;
     Ok(Evaluated {
         executions,
         commands,

@@ -1,7 +1,7 @@
 //! Tables I and II and the ablation: every method on the same held-out motions, no payload.
 
 use super::execute::{evaluate, Control};
-use super::{Methods, Setup};
+use super::setup::{Methods, Setup};
 use crate::results::MethodSummary;
 use crate::EvalError;
 use sim::Simulator;

@@ -14,66 +14,18 @@ mod main_table;
 mod path;
 mod payload;
 pub mod pregrasp;
+mod setup;
 mod speed;
 
 pub use examples::examples;
 pub use main_table::main_table;
 pub use payload::payload_table;
 pub use pregrasp::{pregrasp, PregraspGeometry};
+pub use setup::{Methods, Progress, Setup};
 pub use speed::speed_sweep;
 
 use crate::results::{Results, RunInfo};
 use crate::EvalError;
-use learn::ModelFile;
-use sim::Profile;
-
-/// Progress callback: (stage label, finished, total). Called from worker threads.
-pub type Progress<'a> = &'a (dyn Fn(&str, usize, usize) + Sync);
-
-/// What every experiment needs: the plant profile, the evaluation seed, and a progress sink.
-#[derive(Clone, Copy)]
-pub struct Setup<'a> {
-    pub profile: &'a Profile,
-    /// Seed of the evaluation motions and the plant noise.
-    pub seed: u64,
-    pub progress: Progress<'a>,
-}
-
-/// The trained models; any may be absent (its rows are then left out). FIN-DWH is required by
-/// the payload, speed, example and pre-grasp experiments.
-#[derive(Clone, Copy, Default)]
-pub struct Methods<'a> {
-    pub fc: Option<&'a ModelFile>,
-    pub rnn: Option<&'a ModelFile>,
-    pub dwh: Option<&'a ModelFile>,
-    pub fin_dwh: Option<&'a ModelFile>,
-    /// FIN-DWH trained with FIN unfrozen (the ablation).
-    pub fin_dwh_unfrozen: Option<&'a ModelFile>,
-}
-
-impl<'a> Methods<'a> {
-    /// The learned models present, with their `results.json` keys, in table order.
-    pub fn learned(&self) -> Vec<(&'static str, &'a ModelFile)> {
-        [
-            ("fc", self.fc),
-            ("rnn", self.rnn),
-            ("dwh", self.dwh),
-            ("fin_dwh", self.fin_dwh),
-            ("fin_dwh_unfrozen", self.fin_dwh_unfrozen),
-        ]
-        .into_iter()
-        .filter_map(|(k, m)| m.map(|m| (k, m)))
-        .collect()
-    }
-
-    /// FIN-DWH, or a typed error naming the experiment that needs it.
-    pub fn require_fin_dwh(&self, experiment: &'static str) -> Result<&'a ModelFile, EvalError> {
-        self.fin_dwh.ok_or(EvalError::MissingModel {
-            experiment,
-            model: "fin_dwh",
-        })
-    }
-}
 
 /// How much of the protocol to run.
 #[derive(Clone, Debug, PartialEq)]
@@ -178,11 +130,7 @@ pub fn run_all(
 ) -> Result<(Results, examples::ExampleData), EvalError> {
     scale.validate()?;
     let motions =
-        sim::calibrate::eval_motions(setup.profile, scale.n_main, scale.speed, setup.seed)
-            .map_err(|source| EvalError::Plant {
-                what: format!("evaluation motions at {} rad/s", scale.speed),
-                source: Box::new(source),
-            })?;
+        crate::calibrate::eval_motions(setup.profile, scale.n_main, scale.speed, setup.seed)?;
     let table = main_table(setup, methods, &motions)?;
     let payload = payload_table(setup, methods, &motions[..scale.n_payload], &scale.payloads)?;
     let sweep = speed_sweep(setup, methods, &scale.sweep_speeds, scale.n_sweep)?;

@@ -3,7 +3,7 @@
 
 use super::execute::{baseline_and_fin_dwh, Evaluated};
 use super::main_table::simulator;
-use super::{Methods, Setup};
+use super::setup::{Methods, Setup};
 use crate::results::{Improvement, PayloadRow};
 use crate::EvalError;
 use traj::Sample;

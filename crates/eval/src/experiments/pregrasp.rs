@@ -14,7 +14,7 @@
 use super::execute::{baseline_and_fin_dwh, Evaluated};
 use super::main_table::simulator;
 use super::path::eef_positions;
-use super::{Methods, Setup};
+use super::setup::{Methods, Setup};
 use crate::geometry::OrientedBox;
 use crate::results::{PregraspSummary, PregraspTrial};
 use crate::stat::Stat;

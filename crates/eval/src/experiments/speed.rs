@@ -3,7 +3,7 @@
 
 use super::execute::baseline_and_fin_dwh;
 use super::main_table::simulator;
-use super::{Methods, Setup};
+use super::setup::{Methods, Setup};
 use crate::results::SpeedRow;
 use crate::EvalError;
 
@@ -18,12 +18,7 @@ pub fn speed_sweep(
     let sim = simulator(setup, 0.0)?;
     let mut rows = Vec::with_capacity(2 * speeds.len());
     for &speed in speeds {
-        let motions = sim::calibrate::eval_motions(setup.profile, n, speed, setup.seed).map_err(
-            |source| EvalError::Plant {
-                what: format!("evaluation motions at {speed} rad/s"),
-                source: Box::new(source),
-            },
-        )?;
+        let motions = crate::calibrate::eval_motions(setup.profile, n, speed, setup.seed)?;
         let what = format!("speed {speed} rad/s");
         let pair = baseline_and_fin_dwh(setup, &sim, fin_dwh, &what, &motions, 0, false)?;
         for (key, run) in [("baseline", pair.0), ("fin_dwh", pair.1)] {

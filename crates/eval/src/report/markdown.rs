@@ -143,7 +143,7 @@ fn runtime_table(out: &mut String, r: &Results) {
     }
     let _ = writeln!(
         out,
-        "\nWall time of one `learn::feedforward` call per trajectory (network, Savitzky–Golay filter, limit check), measured one trajectory at a time.\n"
+        "\nWall time of one `deploy::feedforward` call per trajectory (network, Savitzky–Golay filter, limit check), measured one trajectory at a time.\n"
     );
 }
 

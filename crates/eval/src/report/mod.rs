@@ -7,9 +7,9 @@ mod markdown;
 mod plot;
 
 use crate::experiments::examples::ExampleData;
-use crate::io::write_atomic;
 use crate::results::Results;
 use crate::EvalError;
+use record::write_atomic;
 use std::path::Path;
 
 /// File names inside the report folder.
@@ -52,5 +52,5 @@ pub fn write_report(
     })?;
     write_atomic(&json_path, &json)?;
     let md = markdown::render(results, examples.is_some(), trace.is_some());
-    write_atomic(&dir.join(REPORT_MD), md.as_bytes())
+    Ok(write_atomic(&dir.join(REPORT_MD), md.as_bytes())?)
 }

@@ -231,8 +231,8 @@ pub(crate) fn path3_panel<DB: DrawingBackend>(
         .map_err(|e| e.to_string())
 }
 
-/// Render a PNG of `size` pixels with `draw`, atomically: it is drawn to a hidden temporary
-/// file in the same folder and renamed over `path` only once complete.
+/// Render a PNG of `size` pixels with `draw` into memory, then write it with the one atomic
+/// writer (`record::write_atomic`), so a reader never sees a half-drawn figure.
 pub(crate) fn png(
     path: &Path,
     size: (u32, u32),
@@ -243,28 +243,20 @@ pub(crate) fn png(
         path: path.to_path_buf(),
         message,
     };
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .ok_or_else(|| plot_err("no file name".into()))?;
-    let tmp = path.with_file_name(format!(".tmp-{}-{name}", std::process::id()));
-    let drawn = (|| {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+    let mut rgb = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+    (|| {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         draw(&root)?;
         root.present().map_err(|e| e.to_string())
-    })();
-    let renamed = drawn.map_err(plot_err).and_then(|()| {
-        std::fs::rename(&tmp, path).map_err(|source| EvalError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
-    });
-    if renamed.is_err() {
-        // Best effort: the temporary may not exist if drawing failed before the first write.
-        let _ = std::fs::remove_file(&tmp);
-    }
-    renamed
+    })()
+    .map_err(plot_err)?;
+    let img = image::RgbImage::from_raw(size.0, size.1, rgb)
+        .ok_or_else(|| plot_err("pixel buffer has the wrong size".into()))?;
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut bytes, image::ImageFormat::Png)
+        .map_err(|e| plot_err(e.to_string()))?;
+    Ok(record::write_atomic(path, bytes.get_ref())?)
 }
 
 #[cfg(test)]

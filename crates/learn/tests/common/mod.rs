@@ -4,7 +4,7 @@
 #![allow(dead_code)]
 
 use nalgebra::DMatrix;
-use sim::{Dataset, DatasetMeta, Recording};
+use record::{Dataset, DatasetMeta, Recording, DATASET_VERSION};
 use traj::Trajectory;
 
 pub const N: usize = 7;
@@ -96,14 +96,34 @@ fn dataset_with(records: usize, len: impl Fn(usize) -> usize) -> Dataset {
         .collect();
     Dataset {
         meta: DatasetMeta {
-            version: 1,
+            version: DATASET_VERSION,
             robot: "synthetic".into(),
             dt: DT,
             joints: joints(),
+            limits: vec![limit(); joints().len()],
             profile: "linear-lag".into(),
             seed: 0,
             mode: "position".into(),
         },
         records: recs,
+    }
+}
+
+/// Wide limits for the synthetic arm (±3 rad, 5 rad/s).
+pub fn limit() -> robot::JointLimit {
+    robot::JointLimit {
+        lower: -3.0,
+        upper: 3.0,
+        velocity: 5.0,
+        effort: 50.0,
+        acceleration: None,
+    }
+}
+
+/// The synthetic arm as a model file names it.
+pub fn robot() -> deploy::RobotInfo {
+    deploy::RobotInfo {
+        name: "synthetic".into(),
+        limits: vec![limit(); joints().len()],
     }
 }

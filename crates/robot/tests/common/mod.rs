@@ -1,19 +1,49 @@
-//! Shared helpers of the integration tests: the shared data folder and the Pinocchio vectors.
+//! Shared helpers of the integration tests: the repository's fixtures and the Pinocchio vectors.
 #![allow(dead_code)]
 
 use serde_json::Value;
 use std::path::PathBuf;
 
-/// `<repo root>/../shared`: the shared data folder beside the repository.
-pub fn shared_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
+/// `<repo root>/tests/fixtures`: the reference data the repository carries (see its README.md).
+pub fn fixtures_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures")
+}
+
+/// `tests/fixtures/<rel>`.
+pub fn fixture(rel: &str) -> PathBuf {
+    fixtures_dir().join(rel)
+}
+
+/// The official baxter.urdf (BSD, `tests/fixtures/robots/baxter_common_LICENSE`).
+pub fn baxter_urdf() -> PathBuf {
+    fixture("robots/baxter.urdf")
+}
+
+pub fn read_fixture(rel: &str) -> Vec<u8> {
+    let path = fixture(rel);
+    std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
 }
 
 pub fn pinocchio_vectors() -> Value {
-    let path = shared_dir().join("robots/baxter_pinocchio_vectors.json");
-    let text = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
-    serde_json::from_str(&text).expect("vectors parse")
+    serde_json::from_slice(&read_fixture("pinocchio/baxter_vectors.json")).expect("vectors parse")
+}
+
+/// Where the project's data folder sits beside the repository (`<repo root>/../shared`, the
+/// source the fixtures were copied from), the file `upstream` in it must equal the fixture `rel`
+/// byte for byte. A bare clone has no such folder: then this checks nothing.
+pub fn matches_upstream_if_present(rel: &str, upstream: &str) {
+    let folder = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
+    if !folder.is_dir() {
+        return;
+    }
+    let path = folder.join(upstream);
+    let theirs =
+        std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    assert!(
+        read_fixture(rel) == theirs,
+        "tests/fixtures/{rel} differs from {}: refresh the fixture (tests/fixtures/README.md)",
+        path.display()
+    );
 }
 
 pub fn vec_of(v: &Value) -> Vec<f64> {

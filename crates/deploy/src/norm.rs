@@ -16,18 +16,20 @@ pub struct Norm {
     pub out_std: Vec<f64>,
 }
 
-/// Mean and standard deviation of each of the `width` columns of row-major `rows`.
-fn moments(rows: &[f64], width: usize) -> (Vec<f64>, Vec<f64>) {
-    let n = (rows.len() / width).max(1) as f64;
+/// Mean and standard deviation of each of the `width` columns of the row-major blocks
+/// `blocks`, taken together in order (no concatenated copy is made).
+fn moments(blocks: &[&[f64]], width: usize) -> (Vec<f64>, Vec<f64>) {
+    let rows = || blocks.iter().flat_map(|b| b.chunks_exact(width));
+    let n = (blocks.iter().map(|b| b.len()).sum::<usize>() / width).max(1) as f64;
     let mut mean = vec![0.0; width];
-    for r in rows.chunks_exact(width) {
+    for r in rows() {
         for (m, v) in mean.iter_mut().zip(r) {
             *m += v;
         }
     }
     mean.iter_mut().for_each(|m| *m /= n);
     let mut var = vec![0.0; width];
-    for r in rows.chunks_exact(width) {
+    for r in rows() {
         for ((s, v), m) in var.iter_mut().zip(r).zip(&mean) {
             *s += (v - m) * (v - m);
         }
@@ -43,8 +45,9 @@ impl Norm {
     /// Floor on a standard deviation, so constant channels (a locked joint) stay finite.
     pub const MIN_STD: f64 = 1e-6;
 
-    /// Statistics of row-major inputs (`ni` wide) and outputs (`no` wide).
-    pub fn fit(x: &[f64], ni: usize, y: &[f64], no: usize) -> Norm {
+    /// Statistics of row-major inputs (`ni` wide) and outputs (`no` wide), each given as
+    /// blocks of whole rows (one per trajectory) taken together.
+    pub fn fit(x: &[&[f64]], ni: usize, y: &[&[f64]], no: usize) -> Norm {
         let (in_mean, in_std) = moments(x, ni);
         let (out_mean, out_std) = moments(y, no);
         Norm {

@@ -11,36 +11,15 @@
 //! - the baseline with payloads 0.25, 0.5, 1.1 kg on the first `n_payload` motions
 //!   (paper: 0.074, 0.080, 0.108 rad), preceded by the same motions without payload (0 kg).
 
-use crate::collect::collect;
-use crate::controller::Mode;
-use crate::error::SimError;
-use crate::metrics::{eef_error_cm, pos_error, vel_error};
-use crate::profile::Profile;
-use crate::record::Recording;
-use crate::stats::mean_ci95;
+use crate::metrics;
+use crate::paper::{self, BASELINE};
+use crate::stat::Stat;
+use crate::EvalError;
+use record::Recording;
 use robot::Data;
 use serde::{Deserialize, Serialize};
+use sim::{collect, Mode, Profile};
 use traj::{GenConfig, Sample};
-
-/// The real robot's figures (paper, Tables I–III).
-pub mod paper {
-    /// Baseline joint position error (rad).
-    pub const POS: f64 = 0.069;
-    /// Baseline joint velocity error (rad/s).
-    pub const VEL: f64 = 0.325;
-    /// Baseline end-effector error (cm).
-    pub const EEF_CM: f64 = 2.981;
-    /// Baseline extra time (s).
-    pub const EXTRA_S: f64 = 0.75;
-    /// Position-mode joint position error (rad).
-    pub const POSITION_MODE_POS: f64 = 0.157;
-    /// Baseline position / velocity error with payloads 0.25, 0.5, 1.1 kg.
-    pub const PAYLOAD: [(f64, f64, f64); 3] = [
-        (0.25, 0.074, 0.341),
-        (0.5, 0.080, 0.347),
-        (1.1, 0.108, 0.378),
-    ];
-}
 
 /// How much of the protocol to run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -65,7 +44,7 @@ impl Default for CalibrateOptions {
             n_sweep: 20,
             n_payload: 20,
             speeds: vec![0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4],
-            payloads: paper::PAYLOAD.iter().map(|p| p.0).collect(),
+            payloads: paper::PAYLOAD.iter().map(|p| p.kg).collect(),
         }
     }
 }
@@ -80,13 +59,6 @@ impl CalibrateOptions {
             ..Self::default()
         }
     }
-}
-
-/// A mean and the half-width of its 95 % confidence interval.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Stat {
-    pub mean: f64,
-    pub ci95: f64,
 }
 
 /// The four tracking figures of one controller.
@@ -137,38 +109,30 @@ pub struct Check {
 }
 
 /// Per-recording metrics: (pos, vel, eef_cm, extra_s).
-fn recording_metrics(profile: &Profile, recs: &[Recording]) -> Result<Vec<[f64; 4]>, SimError> {
+fn recording_metrics(profile: &Profile, recs: &[Recording]) -> Result<Vec<[f64; 4]>, EvalError> {
     let model = profile.model()?;
     let mut data = Data::new(&model);
     recs.iter()
-        .map(|r| {
-            Ok([
-                pos_error(&r.desired, &r.achieved)?,
-                vel_error(&r.desired, &r.achieved)?,
-                eef_error_cm(&model, &mut data, &r.desired, &r.achieved)?,
-                r.extra_s,
-            ])
-        })
+        .map(|r| metrics::recording(&model, &mut data, r))
         .collect()
 }
 
-/// Mean ± CI of the four figures over recordings.
-pub fn figures(profile: &Profile, recs: &[Recording]) -> Result<Figures, SimError> {
+/// Mean ± 95 % CI of the four metrics over `recs`.
+pub fn figures(profile: &Profile, recs: &[Recording]) -> Result<Figures, EvalError> {
     let m = recording_metrics(profile, recs)?;
-    let stat = |k: usize| -> Result<Stat, SimError> {
+    let stat = |k: usize, name: &str| -> Result<Stat, EvalError> {
         let xs: Vec<f64> = m.iter().map(|r| r[k]).collect();
-        let (mean, ci95) = mean_ci95(&xs)?;
-        Ok(Stat { mean, ci95 })
+        Stat::of(name, &xs)
     };
     Ok(Figures {
-        pos: stat(0)?,
-        vel: stat(1)?,
-        eef_cm: stat(2)?,
-        extra_s: stat(3)?,
+        pos: stat(0, "pos")?,
+        vel: stat(1, "vel")?,
+        eef_cm: stat(2, "eef_cm")?,
+        extra_s: stat(3, "extra_s")?,
     })
 }
 
-fn means(profile: &Profile, recs: &[Recording]) -> Result<(f64, f64), SimError> {
+fn means(profile: &Profile, recs: &[Recording]) -> Result<(f64, f64), EvalError> {
     let m = recording_metrics(profile, recs)?;
     let n = m.len().max(1) as f64;
     Ok((
@@ -186,7 +150,7 @@ pub fn eval_motions(
     n: usize,
     speed: f64,
     seed: u64,
-) -> Result<Vec<Sample>, SimError> {
+) -> Result<Vec<Sample>, EvalError> {
     let model = profile.model()?;
     let mut cfg = GenConfig::default();
     cfg.max_duration = cfg.max_duration.max(cfg.max_duration * 0.5 / speed);
@@ -198,7 +162,7 @@ pub fn run(
     profile: &Profile,
     seed: u64,
     opts: &CalibrateOptions,
-) -> Result<CalibrationReport, SimError> {
+) -> Result<CalibrationReport, EvalError> {
     let quiet = |_: usize| {};
     let main = eval_motions(profile, opts.n_eval.max(opts.n_payload), 1.0, seed)?;
     let eval = &main[..opts.n_eval];
@@ -258,13 +222,18 @@ impl CalibrationReport {
         };
         let b = &self.baseline;
         let mut out = vec![
-            within("baseline pos (rad)", b.pos.mean, paper::POS, 0.25),
-            within("baseline vel (rad/s)", b.vel.mean, paper::VEL, 0.25),
-            within("baseline eef (cm)", b.eef_cm.mean, paper::EEF_CM, 0.25),
+            within("baseline pos (rad)", b.pos.mean, BASELINE.pos.mean, 0.25),
+            within("baseline vel (rad/s)", b.vel.mean, BASELINE.vel.mean, 0.25),
+            within(
+                "baseline eef (cm)",
+                b.eef_cm.mean,
+                BASELINE.eef_cm.mean,
+                0.25,
+            ),
             within(
                 "baseline extra time (s)",
                 b.extra_s.mean,
-                paper::EXTRA_S,
+                BASELINE.extra_s.mean,
                 0.30,
             ),
         ];
@@ -321,13 +290,18 @@ impl CalibrationReport {
             &mut s,
             "position_w_id",
             &self.baseline,
-            [paper::POS, paper::VEL, paper::EEF_CM, paper::EXTRA_S],
+            [
+                BASELINE.pos.mean,
+                BASELINE.vel.mean,
+                BASELINE.eef_cm.mean,
+                BASELINE.extra_s.mean,
+            ],
         );
         row(
             &mut s,
             "position",
             &self.position_mode,
-            [paper::POSITION_MODE_POS, f64::NAN, f64::NAN, f64::NAN],
+            [paper::POSITION_MODE_POS.0, f64::NAN, f64::NAN, f64::NAN],
         );
         let _ = writeln!(
             s,
@@ -343,8 +317,9 @@ impl CalibrationReport {
             "kg", "pos", "vel", "paper pos/vel"
         );
         for p in &self.payload {
-            let paper = paper::PAYLOAD.iter().find(|x| (x.0 - p.kg).abs() < 1e-9);
-            let ref_ = paper.map_or("-".to_string(), |x| format!("{}/{}", x.1, x.2));
+            let ref_ = paper::payload(p.kg).map_or("-".to_string(), |x| {
+                format!("{}/{}", x.baseline_pos.mean, x.baseline_vel.mean)
+            });
             let _ = writeln!(
                 s,
                 "{:>8.2} {:>8.4} {:>8.4} {:>12}",

@@ -1,5 +1,6 @@
 //! What one executed trajectory leaves behind, and the dataset of many.
 
+use robot::JointLimit;
 use serde::{Deserialize, Serialize};
 use traj::Trajectory;
 
@@ -35,6 +36,9 @@ pub struct DatasetMeta {
     pub dt: f64,
     /// Joint names, in column order.
     pub joints: Vec<String>,
+    /// The robot's limits, one per joint in column order (copied into every model trained on
+    /// the data, so feed-forward knows them without the robot model).
+    pub limits: Vec<JointLimit>,
     /// Name of the plant profile the data was simulated with (or `real` for robot logs).
     pub profile: String,
     /// Seed of the trajectory generator and the plant noise.

@@ -15,16 +15,22 @@
 //!    drives the arm exactly there: a learned correction, useful while moving, would otherwise
 //!    leave a standing offset at rest (a few mrad, enough to miss Baxter's 0.5° arrival band);
 //! 3. positions are clamped into [lower, upper] and velocities into ±velocity of each joint's
-//!    limits; every clamp is counted in the [`ClampReport`].
+//!    limits, consistently: where a position sits on a bound, a velocity pointing further out
+//!    is set to zero; accelerations are clamped into ±acceleration where the limit has one.
+//!    Every clamp is counted in the [`ClampReport`].
+//!
+//! Only inverse models give commands: a forward model (FIN) predicts where the arm will be,
+//! and is refused with [`DeployError::ForwardModel`]. The limits normally come from the model
+//! file ([`crate::ModelFile::robot`]); a caller may pass others (from a URDF or a profile).
 //!
 //! The returned [`Trajectory`] has the desired `dt` and joints; its `acc` is the desired θ̈d
 //! unchanged, since the models do not output accelerations (the paper's choice) and Baxter's
 //! inverse-dynamics feed-forward takes the planned acceleration. Non-finite values never leave:
 //! they are errors.
 
-use crate::data::window;
-use crate::deploy::{Net, Workspace};
-use crate::error::LearnError;
+use crate::error::DeployError;
+use crate::net::{Net, Workspace};
+use crate::window::window;
 use robot::JointLimit;
 use traj::{SavGol, Trajectory};
 
@@ -60,8 +66,11 @@ pub struct ClampReport {
     pub joints: Vec<String>,
     /// Per joint: samples whose position was clamped into [lower, upper].
     pub pos_clamped: Vec<usize>,
-    /// Per joint: samples whose velocity was clamped into ±velocity.
+    /// Per joint: samples whose velocity was clamped into ±velocity (or zeroed where it
+    /// pointed out of a position bound).
     pub vel_clamped: Vec<usize>,
+    /// Per joint: samples whose acceleration was clamped into ±acceleration.
+    pub acc_clamped: Vec<usize>,
     /// Savitzky–Golay window used (samples); 0 when not filtered.
     pub filter_window: usize,
     /// Whether the limit check ran (false for raw output).
@@ -71,7 +80,17 @@ pub struct ClampReport {
 impl ClampReport {
     /// Total number of clamped values.
     pub fn total(&self) -> usize {
-        self.pos_clamped.iter().chain(&self.vel_clamped).sum()
+        self.pos_clamped
+            .iter()
+            .chain(&self.vel_clamped)
+            .chain(&self.acc_clamped)
+            .sum()
+    }
+
+    /// Fraction of all position, velocity and acceleration values that were clamped.
+    pub fn fraction(&self, samples: usize) -> f64 {
+        let values = 3 * samples * self.joints.len();
+        self.total() as f64 / values.max(1) as f64
     }
 }
 
@@ -86,45 +105,24 @@ fn filter_window(t: usize) -> usize {
     }
 }
 
-fn check_desired(net: &Net, d: &Trajectory) -> Result<(), LearnError> {
+fn check_desired(net: &Net, d: &Trajectory) -> Result<(), DeployError> {
+    if !net.arch().is_inverse() {
+        return Err(DeployError::ForwardModel { arch: net.arch() });
+    }
+    d.validate()?;
     if d.joints != net.joints() {
-        return Err(LearnError::Data(format!(
+        return Err(DeployError::Data(format!(
             "desired joints {:?} differ from the model's {:?}",
             d.joints,
             net.joints()
         )));
     }
     if (d.dt - net.dt()).abs() > 1e-9 * net.dt() {
-        return Err(LearnError::Data(format!(
+        return Err(DeployError::Data(format!(
             "desired dt {} s differs from the model's {} s",
             d.dt,
             net.dt()
         )));
-    }
-    if d.is_empty() {
-        return Err(LearnError::Data("desired trajectory is empty".into()));
-    }
-    for (what, m) in [
-        ("desired.pos", &d.pos),
-        ("desired.vel", &d.vel),
-        ("desired.acc", &d.acc),
-    ] {
-        if m.nrows() != d.len() || m.ncols() != d.dof() {
-            return Err(LearnError::Data(format!(
-                "{what} is {}×{}, expected {}×{}",
-                m.nrows(),
-                m.ncols(),
-                d.len(),
-                d.dof()
-            )));
-        }
-        if let Some(k) = m.iter().position(|v| !v.is_finite()) {
-            return Err(LearnError::NonFinite {
-                what: what.into(),
-                row: k % m.nrows(),
-                col: k / m.nrows(),
-            });
-        }
     }
     Ok(())
 }
@@ -134,7 +132,7 @@ pub fn commands_raw(
     net: &Net,
     ws: &mut Workspace,
     desired: &Trajectory,
-) -> Result<Trajectory, LearnError> {
+) -> Result<Trajectory, DeployError> {
     check_desired(net, desired)?;
     let (t_len, n) = (desired.len(), desired.dof());
     let mut cmd = desired.clone();
@@ -144,7 +142,7 @@ pub fn commands_raw(
     for t in 0..t_len.saturating_sub(1) {
         window(&desired.pos, &desired.vel, &desired.acc, t, &mut win);
         net.step(ws, &win, &mut y).map_err(|e| match e {
-            LearnError::NonFinite { what, col, .. } => LearnError::NonFinite {
+            DeployError::NonFinite { what, col, .. } => DeployError::NonFinite {
                 what,
                 row: t + 1,
                 col,
@@ -164,9 +162,9 @@ pub fn feedforward(
     net: &Net,
     desired: &Trajectory,
     limits: &[JointLimit],
-) -> Result<(Trajectory, ClampReport), LearnError> {
+) -> Result<(Trajectory, ClampReport), DeployError> {
     if limits.len() != desired.dof() {
-        return Err(LearnError::Data(format!(
+        return Err(DeployError::Data(format!(
             "{} joint limits for {} joints",
             limits.len(),
             desired.dof()
@@ -191,20 +189,34 @@ pub fn feedforward(
         joints: cmd.joints.clone(),
         pos_clamped: vec![0; n],
         vel_clamped: vec![0; n],
+        acc_clamped: vec![0; n],
         filter_window: w,
         checked: true,
     };
     for (j, l) in limits.iter().enumerate() {
         for t in 0..t_len {
-            let p = &mut cmd.pos[(t, j)];
-            if *p < l.lower || *p > l.upper {
-                *p = p.clamp(l.lower, l.upper);
+            let p = cmd.pos[(t, j)];
+            let mut v = cmd.vel[(t, j)];
+            if p < l.lower || p > l.upper {
+                cmd.pos[(t, j)] = p.clamp(l.lower, l.upper);
                 report.pos_clamped[j] += 1;
             }
-            let v = &mut cmd.vel[(t, j)];
-            if v.abs() > l.velocity {
-                *v = v.clamp(-l.velocity, l.velocity);
+            let outward = (p >= l.upper && v > 0.0) || (p <= l.lower && v < 0.0);
+            if outward || v.abs() > l.velocity {
+                v = if outward {
+                    0.0
+                } else {
+                    v.clamp(-l.velocity, l.velocity)
+                };
+                cmd.vel[(t, j)] = v;
                 report.vel_clamped[j] += 1;
+            }
+            if let Some(amax) = l.acceleration {
+                let a = &mut cmd.acc[(t, j)];
+                if a.abs() > amax {
+                    *a = a.clamp(-amax, amax);
+                    report.acc_clamped[j] += 1;
+                }
             }
         }
     }

@@ -52,9 +52,10 @@ pub struct Spec {
     pub init: Init,
 }
 
-/// Hidden width of the FC/FIN/RNN layers and the DWH static block.
-const H1: usize = 64;
-const H2: usize = 32;
+/// Hidden widths of the FC/FIN/RNN layers (the DWH static block uses [`H2`]).
+pub const H1: usize = 64;
+/// Second hidden width, and the DWH static block's hidden width.
+pub const H2: usize = 32;
 /// LTI orders of both DWH blocks: n_b = 2, n_a = 2, n_k = 0.
 pub const LTI_NB: usize = 2;
 /// Denominator coefficients of both DWH blocks.
@@ -64,6 +65,52 @@ pub const LTI_NK: usize = 0;
 
 /// Tensor name prefix of the frozen FIN inside a FIN-DWH file.
 pub const FIN_PREFIX: &str = "fin.";
+
+/// The layer table of one architecture for N joints: the one place layer widths and counts
+/// live. The candle graph (`learn`), the deployment forward ([`crate::Net`]) and the tensor
+/// list ([`Arch::specs`]) are all built from it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// One MLP, tensors `net.{0,2,4}`: widths input, hidden…, output.
+    Mlp {
+        /// Layer widths.
+        net: Vec<usize>,
+    },
+    /// The RNN: `out.net` maps concat(input, h) to the output, `hidden.net` to the next h.
+    Rnn {
+        /// Widths of the output MLP.
+        out: Vec<usize>,
+        /// Widths of the hidden-state MLP.
+        hidden: Vec<usize>,
+    },
+    /// Two Wiener–Hammerstein branches `branchK.{G1, F.net, G2}`, K = 1, 2.
+    Dwh {
+        /// Input channels of G1 (6N, or 8N with the FIN's prediction appended).
+        inputs: usize,
+        /// Widths of the static block F (G1's outputs first, G2's inputs last).
+        f: Vec<usize>,
+    },
+}
+
+impl Layout {
+    /// Each MLP's tensor prefix and widths, in file order.
+    pub fn mlps(&self) -> Vec<(String, &[usize])> {
+        match self {
+            Layout::Mlp { net } => vec![("net".into(), net)],
+            Layout::Rnn { out, hidden } => {
+                vec![("out.net".into(), out), ("hidden.net".into(), hidden)]
+            }
+            Layout::Dwh { f, .. } => (1..=2)
+                .map(|k| (format!("{}.F.net", branch(k)), f.as_slice()))
+                .collect(),
+        }
+    }
+}
+
+/// Tensor prefix of DWH branch `k` (1 or 2).
+pub fn branch(k: usize) -> String {
+    format!("branch{k}")
+}
 
 fn mlp(prefix: &str, sizes: &[usize], out: &mut Vec<Spec>) {
     for (k, w) in sizes.windows(2).enumerate() {
@@ -91,13 +138,11 @@ fn lti(prefix: &str, inp: usize, outp: usize, out: &mut Vec<Spec>) {
     }
 }
 
-/// The tensors of a DWH with `inp` input channels and `n` joints, in dynoNet's order.
-fn dwh(inp: usize, n: usize, out: &mut Vec<Spec>) {
-    for k in 1..=2 {
-        lti(&format!("branch{k}.G1"), inp, 2 * n, out);
-        mlp(&format!("branch{k}.F.net"), &[2 * n, H2, n], out);
-        lti(&format!("branch{k}.G2"), n, n, out);
-    }
+fn widths(w: &[usize]) -> String {
+    w.iter()
+        .map(|v| v.to_string())
+        .collect::<Vec<_>>()
+        .join("->")
 }
 
 impl Arch {
@@ -115,15 +160,55 @@ impl Arch {
         }
     }
 
-    /// One-line description of the structure for N = 7.
-    pub fn describe(self) -> &'static str {
+    /// The layer table for `n` joints (input window 6N, output 2N).
+    pub fn layout(self, n: usize) -> Layout {
+        let (i, o) = (6 * n, 2 * n);
         match self {
-            Arch::Fc => "MLP 42->64->32->14 (inverse model)",
-            Arch::Rnn => "RNN h=14: (42+h)->64->32->14 and (42+h)->32->h (inverse model)",
-            Arch::Dwh => "2 branches of LTI(42->14) -> 14->32->7 -> LTI(7->7), n_b=n_a=2 (inverse)",
-            Arch::Fin => "MLP 42->64->32->14 (forward model: command -> achieved)",
-            Arch::FinDwh => "DWH over concat(input, FIN(input)), 56 inputs, FIN frozen (inverse)",
+            Arch::Fc | Arch::Fin => Layout::Mlp {
+                net: vec![i, H1, H2, o],
+            },
+            Arch::Rnn => Layout::Rnn {
+                out: vec![i + o, H1, H2, o],
+                hidden: vec![i + o, H2, o],
+            },
+            Arch::Dwh => Layout::Dwh {
+                inputs: i,
+                f: vec![2 * n, H2, n],
+            },
+            Arch::FinDwh => Layout::Dwh {
+                inputs: i + o,
+                f: vec![2 * n, H2, n],
+            },
         }
+    }
+
+    /// One-line description of the structure for `n` joints, from [`Arch::layout`].
+    pub fn describe(self, n: usize) -> String {
+        let role = if self.is_inverse() {
+            "inverse model"
+        } else {
+            "forward model: command -> achieved"
+        };
+        let body = match self.layout(n) {
+            Layout::Mlp { net } => format!("MLP {}", widths(&net)),
+            Layout::Rnn { out, hidden } => format!(
+                "RNN h={}: {} and {}",
+                hidden[hidden.len() - 1],
+                widths(&out),
+                widths(&hidden)
+            ),
+            Layout::Dwh { inputs, f } => format!(
+                "2 branches of LTI({inputs}->{}) -> {} -> LTI({n}->{n}), n_b={LTI_NB} n_a={LTI_NA}",
+                f[0],
+                widths(&f)
+            ),
+        };
+        let fin = if self == Arch::FinDwh {
+            ", over concat(input, FIN(input)), FIN frozen"
+        } else {
+            ""
+        };
+        format!("{body}{fin} ({role})")
     }
 
     /// True for the models trained on whole sequences (state carried over time).
@@ -131,23 +216,38 @@ impl Arch {
         matches!(self, Arch::Rnn | Arch::Dwh | Arch::FinDwh)
     }
 
-    /// True for the inverse models trained by hindsight relabelling (all but FIN).
+    /// True for the inverse models trained by hindsight relabelling (all but FIN): their
+    /// outputs are commands. FIN is a forward model: its outputs are predicted arm states.
     pub fn is_inverse(self) -> bool {
         self != Arch::Fin
     }
 
+    /// `inverse` or `forward`, as the model file records it.
+    pub fn kind(self) -> &'static str {
+        if self.is_inverse() {
+            "inverse"
+        } else {
+            "forward"
+        }
+    }
+
     /// The trainable tensors for `n` joints, in file order (FIN-DWH: without its FIN).
     pub fn specs(self, n: usize) -> Vec<Spec> {
-        let (i, o) = (6 * n, 2 * n);
         let mut s = Vec::new();
-        match self {
-            Arch::Fc | Arch::Fin => mlp("net", &[i, H1, H2, o], &mut s),
-            Arch::Rnn => {
-                mlp("out.net", &[i + o, H1, H2, o], &mut s);
-                mlp("hidden.net", &[i + o, H2, o], &mut s);
+        match self.layout(n) {
+            Layout::Mlp { net } => mlp("net", &net, &mut s),
+            Layout::Rnn { out, hidden } => {
+                mlp("out.net", &out, &mut s);
+                mlp("hidden.net", &hidden, &mut s);
             }
-            Arch::Dwh => dwh(i, n, &mut s),
-            Arch::FinDwh => dwh(i + o, n, &mut s),
+            Layout::Dwh { inputs, f } => {
+                for k in 1..=2 {
+                    let b = branch(k);
+                    lti(&format!("{b}.G1"), inputs, f[0], &mut s);
+                    mlp(&format!("{b}.F.net"), &f, &mut s);
+                    lti(&format!("{b}.G2"), f[f.len() - 1], n, &mut s);
+                }
+            }
         }
         s
     }
@@ -158,11 +258,6 @@ impl Arch {
             .iter()
             .map(|s| s.shape.iter().product::<usize>())
             .sum()
-    }
-
-    /// Number of trainable parameters for Baxter's 7 joints.
-    pub fn params(self) -> usize {
-        self.params_for(7)
     }
 
     /// The paper's learning rate.

@@ -10,12 +10,12 @@
 //! `[θ(t), θ̇(t), θ̈(t), θ(t+1), θ̇(t+1), θ̈(t+1)]` and returns `[θ(t+1), θ̇(t+1)]`, so a
 //! control loop can feed one window per tick. [`Net::run`] is reset + one step per window.
 
-use crate::arch::{Arch, LTI_NA, LTI_NB, LTI_NK};
-use crate::data::NEXT;
-use crate::error::LearnError;
+use crate::arch::{branch, Arch, Layout, LTI_NA, LTI_NB, LTI_NK};
+use crate::error::DeployError;
 use crate::model_file::ModelFile;
 use crate::norm::Norm;
 use crate::params::Params;
+use crate::window::NEXT;
 
 /// Outputs computed together in registers.
 const LANES: usize = 16;
@@ -33,7 +33,7 @@ struct Dense {
 }
 
 impl Dense {
-    fn new(p: &Params, prefix: &str, ni: usize, no: usize) -> Result<Dense, LearnError> {
+    fn new(p: &Params, prefix: &str, ni: usize, no: usize) -> Result<Dense, DeployError> {
         let w = p.get(&format!("{prefix}.weight"), &[no, ni])?;
         let b = p.get(&format!("{prefix}.bias"), &[no])?;
         let np = no.div_ceil(LANES) * LANES;
@@ -73,7 +73,7 @@ struct Mlp {
 }
 
 impl Mlp {
-    fn new(p: &Params, prefix: &str, sizes: &[usize]) -> Result<Mlp, LearnError> {
+    fn new(p: &Params, prefix: &str, sizes: &[usize]) -> Result<Mlp, DeployError> {
         let layers = sizes
             .windows(2)
             .enumerate()
@@ -135,7 +135,7 @@ impl Lti {
         self.no.div_ceil(LANES) * LANES
     }
 
-    fn new(p: &Params, prefix: &str, ni: usize, no: usize) -> Result<Lti, LearnError> {
+    fn new(p: &Params, prefix: &str, ni: usize, no: usize) -> Result<Lti, DeployError> {
         let np = no.div_ceil(LANES) * LANES;
         let b = p.get(&format!("{prefix}.b_coeff"), &[no, ni, LTI_NB])?;
         let a = p.get(&format!("{prefix}.a_coeff"), &[no, ni, LTI_NA])?;
@@ -233,6 +233,7 @@ pub struct Net {
     joints: Vec<String>,
     norm: Norm,
     body: Body,
+    simd: Simd,
 }
 
 #[derive(Clone, Debug)]
@@ -256,43 +257,81 @@ pub struct Workspace {
     branches: Vec<BranchWs>,
 }
 
-fn dwh(p: &Params, inp: usize, n: usize) -> Result<[Branch; 2], LearnError> {
-    let branch = |k: usize| -> Result<Branch, LearnError> {
+fn dwh(p: &Params, inputs: usize, f: &[usize], n: usize) -> Result<[Branch; 2], DeployError> {
+    let branch = |k: usize| -> Result<Branch, DeployError> {
+        let b = branch(k);
         Ok(Branch {
-            g1: Lti::new(p, &format!("branch{k}.G1"), inp, 2 * n)?,
-            f: Mlp::new(p, &format!("branch{k}.F.net"), &[2 * n, 32, n])?,
-            g2: Lti::new(p, &format!("branch{k}.G2"), n, n)?,
+            g1: Lti::new(p, &format!("{b}.G1"), inputs, f[0])?,
+            f: Mlp::new(p, &format!("{b}.F.net"), f)?,
+            g2: Lti::new(p, &format!("{b}.G2"), f[f.len() - 1], n)?,
         })
     };
     Ok([branch(1)?, branch(2)?])
 }
 
+/// The widest vector unit this CPU has, detected once when a [`Net`] is built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Simd {
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    Portable,
+}
+
+impl Simd {
+    fn detect() -> Simd {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return Simd::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return Simd::Avx2;
+            }
+        }
+        Simd::Portable
+    }
+}
+
 impl Net {
-    /// Builds the inference network from a model file (checked first).
-    pub fn new(m: &ModelFile) -> Result<Net, LearnError> {
+    /// Builds the inference network from a model file (checked first, without copying it).
+    pub fn new(m: &ModelFile) -> Result<Net, DeployError> {
         m.check()?;
         let n = m.joints.len();
-        let (i, o) = (6 * n, 2 * n);
-        let body = match m.arch {
-            Arch::Fc | Arch::Fin => Body::Mlp(Mlp::new(&m.params, "net", &[i, 64, 32, o])?),
-            Arch::Rnn => Body::Rnn {
-                out: Mlp::new(&m.params, "out.net", &[i + o, 64, 32, o])?,
-                hidden: Mlp::new(&m.params, "hidden.net", &[i + o, 32, o])?,
-            },
-            Arch::Dwh => Body::Dwh {
-                fin: None,
-                branches: Box::new(dwh(&m.params, i, n)?),
-            },
-            Arch::FinDwh => {
-                let f = m.fin.as_deref().expect("checked: FIN-DWH has a FIN");
-                let (scale, shift) = m.norm.input_map_into(&f.norm);
+        let mlp = |p: &Params, l: &Layout| -> Result<Vec<Mlp>, DeployError> {
+            l.mlps()
+                .into_iter()
+                .map(|(prefix, w)| Mlp::new(p, &prefix, w))
+                .collect()
+        };
+        let layout = m.arch.layout(n);
+        let body = match &layout {
+            Layout::Mlp { .. } => Body::Mlp(mlp(&m.params, &layout)?.remove(0)),
+            Layout::Rnn { .. } => {
+                let mut v = mlp(&m.params, &layout)?;
+                let hidden = v.remove(1);
+                Body::Rnn {
+                    out: v.remove(0),
+                    hidden,
+                }
+            }
+            Layout::Dwh { inputs, f } => {
+                let fin = match m.fin.as_deref() {
+                    Some(fm) => {
+                        let (scale, shift) = m.norm.input_map_into(&fm.norm);
+                        let fl = fm.arch.layout(n);
+                        Some((
+                            mlp(&fm.params, &fl)?.remove(0),
+                            scale.iter().map(|&v| v as f32).collect(),
+                            shift.iter().map(|&v| v as f32).collect(),
+                        ))
+                    }
+                    None => None,
+                };
                 Body::Dwh {
-                    fin: Some((
-                        Mlp::new(&f.params, "net", &[i, 64, 32, o])?,
-                        scale.iter().map(|&v| v as f32).collect(),
-                        shift.iter().map(|&v| v as f32).collect(),
-                    )),
-                    branches: Box::new(dwh(&m.params, i + o, n)?),
+                    fin,
+                    branches: Box::new(dwh(&m.params, *inputs, f, n)?),
                 }
             }
         };
@@ -303,6 +342,7 @@ impl Net {
             joints: m.joints.clone(),
             norm: m.norm.clone(),
             body,
+            simd: Simd::detect(),
         })
     }
 
@@ -376,17 +416,17 @@ impl Net {
         ws: &mut Workspace,
         window: &[f64],
         out: &mut [f64],
-    ) -> Result<(), LearnError> {
+    ) -> Result<(), DeployError> {
         let (i, o) = (6 * self.n, 2 * self.n);
         if window.len() != i || out.len() != o {
-            return Err(LearnError::Data(format!(
+            return Err(DeployError::Data(format!(
                 "step: window of {} and output of {} values; the model needs {i} and {o}",
                 window.len(),
                 out.len()
             )));
         }
         if let Some(c) = window.iter().position(|v| !v.is_finite()) {
-            return Err(LearnError::NonFinite {
+            return Err(DeployError::NonFinite {
                 what: "input window".into(),
                 row: 0,
                 col: c,
@@ -411,7 +451,7 @@ impl Net {
             *v = b + *y as f64 * s + m;
         }
         if let Some(c) = out.iter().position(|v| !v.is_finite()) {
-            return Err(LearnError::NonFinite {
+            return Err(DeployError::NonFinite {
                 what: "model output".into(),
                 row: 0,
                 col: c,
@@ -422,22 +462,19 @@ impl Net {
 
     /// The network on the standardised input in `ws.x`, leaving the standardised output in
     /// `ws.y`. On x86-64 it runs a copy compiled for the widest vector unit the CPU has
-    /// (detected at run time): AVX-512 holds a block of [`LANES`] outputs in one register, AVX2
-    /// in two. Every copy does the same f32 operations in the same order (no fused
-    /// multiply-adds), so they agree bit for bit.
+    /// (detected once, in [`Net::new`]): AVX-512 holds a block of [`LANES`] outputs in one
+    /// register, AVX2 in two. Every copy does the same f32 operations in the same order (no
+    /// fused multiply-adds), so they agree bit for bit.
     fn forward(&self, ws: &mut Workspace) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the CPU has AVX-512F, checked just above.
-                return unsafe { self.forward_avx512(ws) };
-            }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2, checked just above.
-                return unsafe { self.forward_avx2(ws) };
-            }
+        match self.simd {
+            // SAFETY: `Simd::detect` found AVX-512F on this CPU.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => unsafe { self.forward_avx512(ws) },
+            // SAFETY: `Simd::detect` found AVX2 on this CPU.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2 => unsafe { self.forward_avx2(ws) },
+            Simd::Portable => self.forward_portable(ws),
         }
-        self.forward_portable(ws)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -493,10 +530,10 @@ impl Net {
         ws: &mut Workspace,
         windows: &[f64],
         out: &mut [f64],
-    ) -> Result<(), LearnError> {
+    ) -> Result<(), DeployError> {
         let (i, o) = (6 * self.n, 2 * self.n);
         if !windows.len().is_multiple_of(i) || out.len() != windows.len() / i * o {
-            return Err(LearnError::Data(format!(
+            return Err(DeployError::Data(format!(
                 "run: {} window values and {} output values do not make rows of {i} and {o}",
                 windows.len(),
                 out.len()
@@ -509,8 +546,8 @@ impl Net {
             .enumerate()
         {
             self.step(ws, w, y).map_err(|e| match e {
-                LearnError::NonFinite { what, col, .. } => {
-                    LearnError::NonFinite { what, row: t, col }
+                DeployError::NonFinite { what, col, .. } => {
+                    DeployError::NonFinite { what, row: t, col }
                 }
                 e => e,
             })?;
@@ -524,22 +561,7 @@ mod tests {
     use super::*;
 
     fn model(arch: Arch, seed: u64) -> ModelFile {
-        let unit = |n: usize| (vec![0.0; n], vec![1.0; n]);
-        let ((in_mean, in_std), (out_mean, out_std)) = (unit(42), unit(14));
-        ModelFile {
-            arch,
-            joints: (0..7).map(|j| format!("j{j}")).collect(),
-            dt: 0.05,
-            norm: Norm {
-                in_mean,
-                in_std,
-                out_mean,
-                out_std,
-            },
-            params: Params::init(&arch.specs(7), seed),
-            fin: (arch == Arch::FinDwh).then(|| Box::new(model(Arch::Fin, seed + 1))),
-            train: None,
-        }
+        crate::testing::model(arch, 7, seed)
     }
 
     /// The copy this CPU runs (AVX-512, AVX2 or portable) against the portable one, over 30

@@ -1,37 +1,40 @@
-//! The paper's tracking metrics, shared by calibration and evaluation.
+//! The paper's tracking metrics, shared by calibration and evaluation: one loop over a
+//! recording ([`recording`]) that every table uses.
 //!
 //! Over the T desired points (20 Hz), with the first T achieved rows aligned to them:
 //! - position error e = (1/T) Σ_t Σ_n |θd(t,n) − θa(t,n)| (rad),
 //! - velocity error, the same on θ̇ (rad/s),
 //! - end-effector error (1/T) Σ_t ‖p_d(t) − p_a(t)‖ with p the forward kinematics of the
-//!   model's end-effector frame (`left_gripper` for Baxter), reported in cm.
+//!   model's end-effector frame (`left_gripper` for Baxter), reported in cm,
+//! - extra time: how long after the desired end the arm needed to settle (s), as the plant
+//!   recorded it.
 
-use crate::error::SimError;
+use crate::EvalError;
 use nalgebra::DMatrix;
+use record::Recording;
 use robot::{Data, Model};
 use traj::Trajectory;
 
-fn check(desired: &Trajectory, achieved: &Trajectory) -> Result<(), SimError> {
+fn check(desired: &Trajectory, achieved: &Trajectory) -> Result<(), EvalError> {
+    let dim = |what, expected, got| {
+        Err(EvalError::Metric {
+            what,
+            expected,
+            got,
+        })
+    };
     if desired.is_empty() {
-        return Err(SimError::TooShort {
-            what: "desired trajectory",
-            len: 0,
-            min: 1,
-        });
+        return dim("desired samples", 1, 0);
     }
     if achieved.dof() != desired.dof() {
-        return Err(SimError::Dimension {
-            what: "achieved joints",
-            expected: desired.dof(),
-            got: achieved.dof(),
-        });
+        return dim("achieved joints", desired.dof(), achieved.dof());
     }
     if achieved.len() < desired.len() {
-        return Err(SimError::Dimension {
-            what: "achieved rows (at least the desired rows)",
-            expected: desired.len(),
-            got: achieved.len(),
-        });
+        return dim(
+            "achieved samples (at least the desired ones)",
+            desired.len(),
+            achieved.len(),
+        );
     }
     Ok(())
 }
@@ -45,13 +48,13 @@ fn summed_abs_error(d: &DMatrix<f64>, a: &DMatrix<f64>) -> f64 {
 }
 
 /// Mean over desired points of the joint-position error summed over joints (rad).
-pub fn pos_error(desired: &Trajectory, achieved: &Trajectory) -> Result<f64, SimError> {
+pub fn pos_error(desired: &Trajectory, achieved: &Trajectory) -> Result<f64, EvalError> {
     check(desired, achieved)?;
     Ok(summed_abs_error(&desired.pos, &achieved.pos))
 }
 
 /// Mean over desired points of the joint-velocity error summed over joints (rad/s).
-pub fn vel_error(desired: &Trajectory, achieved: &Trajectory) -> Result<f64, SimError> {
+pub fn vel_error(desired: &Trajectory, achieved: &Trajectory) -> Result<f64, EvalError> {
     check(desired, achieved)?;
     Ok(summed_abs_error(&desired.vel, &achieved.vel))
 }
@@ -62,24 +65,38 @@ pub fn eef_error_cm(
     data: &mut Data,
     desired: &Trajectory,
     achieved: &Trajectory,
-) -> Result<f64, SimError> {
+) -> Result<f64, EvalError> {
     check(desired, achieved)?;
     let n = desired.dof();
     let ee = model.ee_frame();
     let (mut qd, mut qa) = (vec![0.0; n], vec![0.0; n]);
     let mut total = 0.0;
+    let robot = |source| EvalError::Robot {
+        what: "end-effector error".into(),
+        source,
+    };
     for r in 0..desired.len() {
         for j in 0..n {
             qd[j] = desired.pos[(r, j)];
             qa[j] = achieved.pos[(r, j)];
         }
-        robot::fk(model, data, &qd)?;
+        robot::fk(model, data, &qd).map_err(robot)?;
         let pd = data.frame(ee).translation.vector;
-        robot::fk(model, data, &qa)?;
+        robot::fk(model, data, &qa).map_err(robot)?;
         let pa = data.frame(ee).translation.vector;
         total += (pd - pa).norm();
     }
     Ok(100.0 * total / desired.len() as f64)
+}
+
+/// The four metrics of one recording: [pos (rad), vel (rad/s), eef (cm), extra (s)].
+pub fn recording(model: &Model, data: &mut Data, r: &Recording) -> Result<[f64; 4], EvalError> {
+    Ok([
+        pos_error(&r.desired, &r.achieved)?,
+        vel_error(&r.desired, &r.achieved)?,
+        eef_error_cm(model, data, &r.desired, &r.achieved)?,
+        r.extra_s,
+    ])
 }
 
 #[cfg(test)]

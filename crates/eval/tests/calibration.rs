@@ -1,7 +1,7 @@
 //! A quick subset of the calibration protocol: the orderings the paper's real robot shows must
 //! hold on the simulated baseline (the full figures are in CALIBRATION.md).
 
-use sim::calibrate::{run, CalibrateOptions};
+use eval::calibrate::{run, CalibrateOptions};
 use sim::Profile;
 
 #[test]

@@ -1,0 +1,68 @@
+//! Typed errors of the deployment crate.
+
+use crate::arch::Arch;
+use std::path::PathBuf;
+
+/// Everything that can go wrong while loading or running a model.
+#[derive(Debug, thiserror::Error)]
+pub enum DeployError {
+    /// Reading or writing the file failed, or it is not a model file (the message says what
+    /// it is).
+    #[error(transparent)]
+    Record(#[from] record::RecordError),
+    /// The Savitzky–Golay filter or the trajectory check refused its input.
+    #[error("trajectory: {0}")]
+    Traj(#[from] traj::TrajError),
+    /// A model file is malformed.
+    #[error("{}: {what}", path.display())]
+    BadFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        what: String,
+    },
+    /// A model file has a format version this build cannot read.
+    #[error(
+        "{}: model file format version {found}, this build reads version {supported}; \
+         retrain the model with this build",
+        path.display()
+    )]
+    Version {
+        /// The file.
+        path: PathBuf,
+        /// The version found.
+        found: String,
+        /// The version this build reads.
+        supported: u32,
+    },
+    /// A tensor the architecture needs is missing or has the wrong shape.
+    #[error("parameter `{name}`: {what}")]
+    Param {
+        /// Tensor name, e.g. `branch1.G1.b_coeff`.
+        name: String,
+        /// What is wrong.
+        what: String,
+    },
+    /// The input cannot feed this model.
+    #[error("data: {0}")]
+    Data(String),
+    /// A value that must be finite is not.
+    #[error("non-finite value in {what} at row {row}, column {col}")]
+    NonFinite {
+        /// Which signal.
+        what: String,
+        /// Time step.
+        row: usize,
+        /// Channel.
+        col: usize,
+    },
+    /// Feed-forward was asked of a forward model, whose outputs are predictions, not commands.
+    #[error(
+        "a `{arch}` model is a forward model (it predicts where the arm will go); feed-forward \
+         needs an inverse model (fc, rnn, dwh or fin_dwh)"
+    )]
+    ForwardModel {
+        /// The model's architecture.
+        arch: Arch,
+    },
+}

@@ -1,0 +1,31 @@
+//! Deployment: the model file and inference, for a robot's control stack. No candle, no
+//! simulator: a user who only runs feed-forward needs this crate alone.
+//!
+//! - [`ModelFile`] ([`model_file`]): safetensors with dynoNet names, the robot and its limits,
+//!   the architecture and whether it is an inverse or a forward model;
+//! - [`arch`]: the five architectures and their layer table, read by the trainer and by
+//!   [`Net`] alike;
+//! - [`Net`] + [`Workspace`] ([`net`]): the allocation-free forward pass, one window per
+//!   [`Net::step`] for streaming or a whole trajectory with [`Net::run`];
+//! - [`feedforward()`] ([`feedforward`]): desired trajectory → commands, with the
+//!   Savitzky–Golay filter, the goal blend and the joint limits;
+//! - [`window`]: the 6N-element input window shared with training.
+
+pub mod arch;
+mod error;
+pub mod feedforward;
+pub mod model_file;
+pub mod net;
+mod norm;
+mod params;
+#[cfg(test)]
+mod testing;
+pub mod window;
+
+pub use arch::{Arch, Init, Layout, Spec};
+pub use error::DeployError;
+pub use feedforward::{commands_raw, feedforward, ClampReport, GOAL_BLEND_S};
+pub use model_file::{ModelFile, RobotInfo, TrainInfo, MODEL_VERSION};
+pub use net::{Net, Workspace};
+pub use norm::Norm;
+pub use params::{Param, Params};

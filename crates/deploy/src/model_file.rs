@@ -1,0 +1,369 @@
+//! A trained model on disk: safetensors with dynoNet/PyTorch tensor names, plus one metadata
+//! entry that says what the model is for.
+//!
+//! Tensors are f32 and named as in dynoNet's reference model (`branch1.G1.b_coeff` (out, in, n_b),
+//! `branch1.F.net.0.weight` (out, in), …), so a DWH file loads straight into dynoNet. The FIN
+//! inside a FIN-DWH is stored alongside under the `fin.` prefix (`fin.net.0.weight`, …).
+//!
+//! Metadata (format version 3): the one `foresight` entry (see `record::tensors`) holds the
+//! JSON object [`Header`]: `format` = `foresight-model`, `version`, `architecture`, `kind`
+//! (`inverse`: outputs are commands; `forward`: outputs are predicted arm states), `robot`
+//! (name and per-joint limits: position (rad; `null` = unbounded), velocity (rad/s), effort
+//! (N m), acceleration (rad/s², where known)), `joints`, `dt` (s), `normalisation` ([`Norm`]),
+//! `training` ([`TrainInfo`], when trained) and, for FIN-DWH, `fin` (the FIN's normalisation
+//! and training). The object's keys are written in sorted order, so the same model gives the
+//! same bytes. Files of format 2 (before the robot and the single entry) are refused with
+//! their version named.
+//!
+//! A network's output is a *residual*: the physical output is the input window's next point
+//! `[θ(t+1), θ̇(t+1)]` plus the destandardised network output (see [`crate::window`]).
+//!
+//! **FIN-DWH wiring**, exactly: the window x (6N) is standardised with `normalisation`'s input
+//! statistics, giving x̂. The FIN gets x̂ restandardised into its own statistics,
+//! x̂_f = x̂ · s_in / s_in,fin + (m_in − m_in,fin) / s_in,fin, and its raw (standardised,
+//! residual) output ŷ_f (2N) is appended without the skip connection: the DWH branches read
+//! concat(x̂, ŷ_f) (8N channels). The DWH output ŷ (2N) is destandardised with
+//! `normalisation`'s output statistics and added to x's next point.
+
+use crate::arch::{Arch, FIN_PREFIX};
+use crate::error::DeployError;
+use crate::norm::Norm;
+use crate::params::{Param, Params};
+use record::tensors;
+use robot::JointLimit;
+use safetensors::tensor::Dtype;
+use safetensors::SafeTensors;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Value of the header's `format`.
+pub const FORMAT: &str = "foresight-model";
+/// The model file version this build writes and reads.
+pub const MODEL_VERSION: u32 = 3;
+const EXPECTED: &str = "a Foresight model (.safetensors)";
+
+/// The robot a model was trained for: its name and its joint limits, one per joint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RobotInfo {
+    /// Robot name, e.g. `baxter_left`.
+    pub name: String,
+    /// Limits, in the model's joint order.
+    pub limits: Vec<JointLimit>,
+}
+
+/// How a model was trained.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainInfo {
+    /// The training options, as the trainer wrote them (`learn::TrainConfig`).
+    pub config: serde_json::Value,
+    /// SHA-256 of the training dataset.
+    pub dataset_sha256: String,
+    /// Epochs run.
+    pub epochs: usize,
+    /// Epoch (0-based) whose weights were kept (lowest validation loss).
+    pub best_epoch: usize,
+    /// Validation MSE (standardised units) of the kept weights.
+    pub best_val_loss: f64,
+    /// FIN-DWH only: whether the FIN was trained too (the ablation).
+    pub train_fin: bool,
+    /// LTI (output, input) pairs of the kept weights outside the stability triangle
+    /// ([`ModelFile::unstable_lti_pairs`]).
+    pub unstable_lti_pairs: usize,
+}
+
+/// A model: architecture, robot, joints, sample period, standardisation and weights.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelFile {
+    /// Which architecture (and so whether it is an inverse or a forward model).
+    pub arch: Arch,
+    /// The robot it was trained for.
+    pub robot: RobotInfo,
+    /// Joint names, in column order.
+    pub joints: Vec<String>,
+    /// Sample period the model was trained at (s).
+    pub dt: f64,
+    /// Input/output standardisation.
+    pub norm: Norm,
+    /// The architecture's tensors, in [`Arch::specs`] order (names without prefix).
+    pub params: Params,
+    /// FIN-DWH only: the FIN inside it.
+    pub fin: Option<Box<ModelFile>>,
+    /// Training provenance, when trained.
+    pub train: Option<TrainInfo>,
+}
+
+/// The FIN inside a FIN-DWH file: its statistics and provenance.
+#[derive(Serialize, Deserialize)]
+struct FinHeader {
+    normalisation: Norm,
+    training: Option<TrainInfo>,
+}
+
+/// The metadata object of a model file (module docs).
+#[derive(Serialize, Deserialize)]
+struct Header {
+    format: String,
+    version: u32,
+    architecture: Arch,
+    kind: String,
+    robot: RobotInfo,
+    joints: Vec<String>,
+    dt: f64,
+    normalisation: Norm,
+    training: Option<TrainInfo>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    fin: Option<FinHeader>,
+}
+
+fn bad(path: &Path, what: impl Into<String>) -> DeployError {
+    DeployError::BadFile {
+        path: path.to_path_buf(),
+        what: what.into(),
+    }
+}
+
+/// The version of a model file written before format 3 (`format` = `foresight-model/2` as
+/// its own metadata key), if `bytes` are one.
+fn legacy_version(bytes: &[u8]) -> Option<String> {
+    let (_, meta) = SafeTensors::read_metadata(bytes).ok()?;
+    let f = meta.metadata().as_ref()?.get("format")?;
+    f.strip_prefix("foresight-model/").map(str::to_string)
+}
+
+impl ModelFile {
+    /// The file's bytes (safetensors with the one metadata entry).
+    pub fn to_bytes(&self) -> Result<Vec<u8>, DeployError> {
+        self.check()?;
+        let header = Header {
+            format: FORMAT.into(),
+            version: MODEL_VERSION,
+            architecture: self.arch,
+            kind: self.arch.kind().into(),
+            robot: self.robot.clone(),
+            joints: self.joints.clone(),
+            dt: self.dt,
+            normalisation: self.norm.clone(),
+            training: self.train.clone(),
+            fin: self.fin.as_ref().map(|f| FinHeader {
+                normalisation: f.norm.clone(),
+                training: f.train.clone(),
+            }),
+        };
+        let header = serde_json::to_value(&header).expect("plain data serialises");
+        let tensor = |name: String, p: &Param| {
+            (
+                name,
+                Dtype::F32,
+                p.shape.clone(),
+                tensors::f32_bytes(&p.data),
+            )
+        };
+        let mut list: Vec<tensors::Owned> = self
+            .params
+            .list
+            .iter()
+            .map(|p| tensor(p.name.clone(), p))
+            .collect();
+        if let Some(fin) = &self.fin {
+            list.extend(
+                fin.params
+                    .list
+                    .iter()
+                    .map(|p| tensor(format!("{FIN_PREFIX}{}", p.name), p)),
+            );
+        }
+        tensors::serialize(&list, &header).map_err(|what| DeployError::Param {
+            name: "(all)".into(),
+            what,
+        })
+    }
+
+    /// Writes the model atomically (temporary file, fsync, rename).
+    pub fn save(&self, path: &Path) -> Result<(), DeployError> {
+        Ok(record::write_atomic(path, &self.to_bytes()?)?)
+    }
+
+    /// Reads a model written by [`ModelFile::save`]; `path` only names errors.
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<ModelFile, DeployError> {
+        if let Some(found) = legacy_version(bytes) {
+            return Err(DeployError::Version {
+                path: path.to_path_buf(),
+                found,
+                supported: MODEL_VERSION,
+            });
+        }
+        let (st, header) = tensors::open(bytes, path, FORMAT, EXPECTED)?;
+        let version = &header["version"];
+        if version.as_u64() != Some(u64::from(MODEL_VERSION)) {
+            return Err(DeployError::Version {
+                path: path.to_path_buf(),
+                found: version.to_string(),
+                supported: MODEL_VERSION,
+            });
+        }
+        let h: Header =
+            serde_json::from_value(header).map_err(|e| bad(path, format!("metadata: {e}")))?;
+        if h.kind != h.architecture.kind() {
+            return Err(bad(
+                path,
+                format!(
+                    "metadata `kind` is `{}`, but a `{}` model is {}",
+                    h.kind,
+                    h.architecture,
+                    h.architecture.kind()
+                ),
+            ));
+        }
+        let mut all = Params::default();
+        for (name, view) in st.tensors() {
+            if view.dtype() != Dtype::F32 {
+                return Err(bad(
+                    path,
+                    format!("tensor `{name}` is {:?}, expected F32", view.dtype()),
+                ));
+            }
+            all.list.push(Param {
+                name,
+                shape: view.shape().to_vec(),
+                data: tensors::f32s(view.data()),
+            });
+        }
+        let n = h.joints.len();
+        let param = |e: DeployError| bad(path, e.to_string());
+        let mut fin_params = all.take_prefixed(FIN_PREFIX);
+        let params = all.take(&h.architecture.specs(n)).map_err(param)?;
+        if let Some(extra) = all.list.first() {
+            return Err(bad(
+                path,
+                format!(
+                    "tensor `{}` is not part of a `{}`",
+                    extra.name, h.architecture
+                ),
+            ));
+        }
+        let fin = match (h.architecture, h.fin) {
+            (Arch::FinDwh, Some(f)) => Some(Box::new(ModelFile {
+                arch: Arch::Fin,
+                robot: h.robot.clone(),
+                joints: h.joints.clone(),
+                dt: h.dt,
+                norm: f.normalisation,
+                params: fin_params.take(&Arch::Fin.specs(n)).map_err(param)?,
+                fin: None,
+                train: f.training,
+            })),
+            (Arch::FinDwh, None) => return Err(bad(path, "metadata `fin` missing")),
+            _ => None,
+        };
+        let m = ModelFile {
+            arch: h.architecture,
+            robot: h.robot,
+            joints: h.joints,
+            dt: h.dt,
+            norm: h.normalisation,
+            params,
+            fin,
+            train: h.training,
+        };
+        m.check().map_err(param)?;
+        Ok(m)
+    }
+
+    /// Reads a model file (its header is checked before the whole file is read).
+    pub fn load(path: &Path) -> Result<ModelFile, DeployError> {
+        let bytes = tensors::read(path, EXPECTED)?;
+        ModelFile::from_bytes(&bytes, path)
+    }
+
+    /// Number of LTI (output, input) pairs whose denominator 1 + a₁q⁻¹ + a₂q⁻² has a pole on or
+    /// outside the unit circle (stable iff |a₂| < 1 and |a₁| < 1 + a₂). The coefficients are
+    /// unconstrained, as in dynoNet; an unstable pair makes the output grow along a sequence.
+    pub fn unstable_lti_pairs(&self) -> usize {
+        self.params
+            .list
+            .iter()
+            .filter(|p| p.name.ends_with(".a_coeff") && p.shape.last() == Some(&2))
+            .flat_map(|p| p.data.chunks_exact(2))
+            .filter(|a| {
+                let (a1, a2) = (a[0] as f64, a[1] as f64);
+                !(a2.abs() < 1.0 && a1.abs() < 1.0 + a2)
+            })
+            .count()
+    }
+
+    /// Consistency of sizes, finiteness of every weight and statistic, and sane limits.
+    pub fn check(&self) -> Result<(), DeployError> {
+        let n = self.joints.len();
+        let param = |name: &str, what: String| DeployError::Param {
+            name: name.into(),
+            what,
+        };
+        if n == 0 {
+            return Err(param("joints", "no joints".into()));
+        }
+        let sizes = [
+            ("in_mean", self.norm.in_mean.len(), 6 * n),
+            ("in_std", self.norm.in_std.len(), 6 * n),
+            ("out_mean", self.norm.out_mean.len(), 2 * n),
+            ("out_std", self.norm.out_std.len(), 2 * n),
+        ];
+        for (what, got, want) in sizes {
+            if got != want {
+                return Err(param(
+                    &format!("normalisation.{what}"),
+                    format!("{got} channels for {n} joints, expected {want}"),
+                ));
+            }
+        }
+        let n = &self.norm;
+        if [&n.in_mean, &n.in_std, &n.out_mean, &n.out_std]
+            .iter()
+            .any(|s| s.iter().any(|v| !v.is_finite()))
+            || n.in_std.iter().chain(&n.out_std).any(|s| *s <= 0.0)
+        {
+            return Err(param(
+                "normalisation",
+                "non-finite statistic or non-positive standard deviation".into(),
+            ));
+        }
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(param(
+                "dt",
+                format!("{} s is not a positive sample period", self.dt),
+            ));
+        }
+        if self.robot.limits.len() != self.joints.len() {
+            return Err(param(
+                "robot.limits",
+                format!(
+                    "{} limits for {} joints",
+                    self.robot.limits.len(),
+                    self.joints.len()
+                ),
+            ));
+        }
+        for (j, l) in self.joints.iter().zip(&self.robot.limits) {
+            let ok = !l.lower.is_nan()
+                && !l.upper.is_nan()
+                && l.lower <= l.upper
+                && l.velocity.is_finite()
+                && l.velocity > 0.0
+                && l.acceleration.is_none_or(|a| a.is_finite() && a > 0.0);
+            if !ok {
+                return Err(param(
+                    &format!("robot.limits.{j}"),
+                    format!("{l:?} is not a valid limit"),
+                ));
+            }
+        }
+        self.params.check(&self.arch.specs(self.joints.len()))?;
+        match (&self.fin, self.arch) {
+            (Some(f), Arch::FinDwh) if f.arch == Arch::Fin && f.joints == self.joints => f.check(),
+            (None, a) if a != Arch::FinDwh => Ok(()),
+            _ => Err(param(
+                FIN_PREFIX,
+                "FIN-DWH needs a FIN over the same joints; other models have none".into(),
+            )),
+        }
+    }
+}

@@ -1,0 +1,72 @@
+//! Deterministic models for this crate's unit tests (no random-number crate needed).
+
+use crate::arch::Arch;
+use crate::model_file::{ModelFile, RobotInfo};
+use crate::norm::Norm;
+use crate::params::{Param, Params};
+use robot::JointLimit;
+
+/// SplitMix64 values mapped into (−bound, bound).
+fn values(seed: u64, count: usize, bound: f32) -> Vec<f32> {
+    let mut z = seed;
+    (0..count)
+        .map(|_| {
+            z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut x = z;
+            x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            x ^= x >> 31;
+            ((x >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0) * bound
+        })
+        .collect()
+}
+
+/// A model of `arch` over `n` joints with unit standardisation and seeded weights.
+pub fn model(arch: Arch, n: usize, seed: u64) -> ModelFile {
+    let unit = |k: usize| (vec![0.0; k], vec![1.0; k]);
+    let ((in_mean, in_std), (out_mean, out_std)) = (unit(6 * n), unit(2 * n));
+    let list = arch
+        .specs(n)
+        .into_iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let count = s.shape.iter().product();
+            let bound = if s.name.ends_with("_coeff") {
+                0.01
+            } else {
+                0.3
+            };
+            Param {
+                data: values(seed * 1000 + k as u64, count, bound),
+                name: s.name,
+                shape: s.shape,
+            }
+        })
+        .collect();
+    let joints: Vec<String> = (0..n).map(|j| format!("j{j}")).collect();
+    let limit = JointLimit {
+        lower: -2.0,
+        upper: 2.0,
+        velocity: 1.5,
+        effort: 10.0,
+        acceleration: None,
+    };
+    ModelFile {
+        arch,
+        robot: RobotInfo {
+            name: "test_arm".into(),
+            limits: vec![limit; n],
+        },
+        joints,
+        dt: 0.05,
+        norm: Norm {
+            in_mean,
+            in_std,
+            out_mean,
+            out_std,
+        },
+        params: Params { list },
+        fin: (arch == Arch::FinDwh).then(|| Box::new(model(Arch::Fin, n, seed + 1))),
+        train: None,
+    }
+}

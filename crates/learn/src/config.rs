@@ -1,0 +1,112 @@
+//! The options of one training run, stored in every model file it produces.
+
+use crate::error::LearnError;
+use deploy::Arch;
+use serde::{Deserialize, Serialize};
+
+/// Options of one training run (stored in the model file).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainConfig {
+    /// Maximum number of epochs.
+    pub epochs: usize,
+    /// Adam step size.
+    pub lr: f64,
+    /// Minibatch size: points (FC, FIN) or trajectories (RNN, DWH, FIN-DWH).
+    pub batch: usize,
+    /// L2 weight: the loss is MSE + l2·Σ w².
+    pub l2: f64,
+    /// Fraction of trajectories held out for validation.
+    pub val_frac: f64,
+    /// Epochs without a better validation loss before stopping.
+    pub patience: usize,
+    /// Seed of initialisation, split and shuffling.
+    pub seed: u64,
+    /// FIN-DWH ablation: train the FIN jointly instead of keeping it frozen.
+    pub train_fin: bool,
+}
+
+impl TrainConfig {
+    /// The paper's learning rate and minibatch for `arch`, with this crate's stopping rule.
+    pub fn paper(arch: Arch) -> TrainConfig {
+        TrainConfig {
+            epochs: if arch.is_sequence() { 400 } else { 60 },
+            lr: arch.paper_lr(),
+            batch: arch.paper_batch(),
+            l2: 1e-5,
+            val_frac: 0.1,
+            patience: if arch.is_sequence() { 30 } else { 8 },
+            seed: 0,
+            train_fin: false,
+        }
+    }
+
+    /// A budgeted run that still converges on a 45-minute dataset in minutes: the paper's
+    /// minibatches and epoch caps, but the sequence models (whose epochs hold only ~20
+    /// minibatches) at lr 3e-3 instead of the paper's 1e-4/1.5e-4, with patience 15 instead of
+    /// 30 (on the 45-minute set early stopping ends them after about 120–300 epochs). FC and FIN
+    /// are the paper's. A deviation from the paper's lr, for compute budgets; measured in
+    /// BENCHMARKS.md.
+    pub fn fast(arch: Arch) -> TrainConfig {
+        let paper = TrainConfig::paper(arch);
+        if !arch.is_sequence() {
+            return paper;
+        }
+        TrainConfig {
+            lr: 3e-3,
+            patience: 15,
+            ..paper
+        }
+    }
+
+    /// A short run for smoke tests and `--quick`: few epochs at a 10× learning rate.
+    pub fn quick(arch: Arch) -> TrainConfig {
+        TrainConfig {
+            epochs: if arch.is_sequence() { 40 } else { 4 },
+            lr: 10.0 * arch.paper_lr(),
+            patience: 5,
+            ..TrainConfig::paper(arch)
+        }
+    }
+
+    /// Checks every option's range.
+    pub fn check(&self) -> Result<(), LearnError> {
+        let bad = |w: String| Err(LearnError::Config(w));
+        if self.epochs == 0 || self.batch == 0 {
+            return bad(format!(
+                "epochs {} and batch {} must be positive",
+                self.epochs, self.batch
+            ));
+        }
+        if !(self.lr.is_finite() && self.lr > 0.0) {
+            return bad(format!("lr {} must be positive", self.lr));
+        }
+        if !(self.l2.is_finite() && self.l2 >= 0.0) {
+            return bad(format!("l2 {} must be non-negative", self.l2));
+        }
+        if !(self.val_frac > 0.0 && self.val_frac < 1.0) {
+            return bad(format!(
+                "val_frac {} must be in (0, 1): early stopping needs held-out trajectories",
+                self.val_frac
+            ));
+        }
+        Ok(())
+    }
+
+    /// The options as JSON, for the model file's provenance.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::to_value(self).expect("plain data serialises")
+    }
+
+    /// The options that differ between `self` and `other`, as `name: old → new`, ignoring
+    /// `epochs` (a resumed run may extend it).
+    pub fn differences(&self, other: &TrainConfig) -> Vec<String> {
+        let (a, b) = (self.to_json(), other.to_json());
+        let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
+            return Vec::new();
+        };
+        a.iter()
+            .filter(|(k, v)| k.as_str() != "epochs" && b.get(k.as_str()) != Some(v))
+            .map(|(k, v)| format!("{k}: {v} → {}", b[k.as_str()]))
+            .collect()
+    }
+}
