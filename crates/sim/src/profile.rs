@@ -178,6 +178,17 @@ impl Profile {
             .expect("the built-in profile is valid (checked by tests)")
     }
 
+    /// The names of the built-in profiles, as `--profile` accepts them.
+    pub const BUILT_IN: [&'static str; 1] = ["baxter"];
+
+    /// A built-in profile by name (`baxter`), or else the TOML file at that path.
+    pub fn resolve(name_or_path: &str) -> Result<Profile, SimError> {
+        match name_or_path {
+            "baxter" => Ok(Profile::baxter()),
+            path => Profile::from_file(Path::new(path)),
+        }
+    }
+
     /// Load a profile from a TOML file.
     pub fn from_file(path: &Path) -> Result<Profile, SimError> {
         let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {

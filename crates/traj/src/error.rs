@@ -105,12 +105,12 @@ pub(crate) fn check_positive(what: &'static str, value: f64) -> Result<(), TrajE
     }
 }
 
-/// Check that the three output slices of a state query (position, velocity, acceleration) each
-/// have `dof` entries; `what` names them in the error, e.g. `["sample pos", "sample vel", ...]`.
-pub(crate) fn check_state_len(
+/// Check that each slice (e.g. the position, velocity and acceleration outputs of a state
+/// query) has `dof` entries; `what` names them in the error, e.g. `["sample pos", ...]`.
+pub(crate) fn check_state_len<const K: usize>(
     dof: usize,
-    what: [&'static str; 3],
-    slices: [&[f64]; 3],
+    what: [&'static str; K],
+    slices: [&[f64]; K],
 ) -> Result<(), TrajError> {
     for (what, s) in what.into_iter().zip(slices) {
         if s.len() != dof {

@@ -6,7 +6,8 @@
 //! - [`spline`]: cubic splines with scipy `CubicSpline` semantics; [`spline_derivative`] gives
 //!   θ̈a from the recorded θ̇a;
 //! - [`jtas`]: Baxter's joint trajectory action server interpolation (`bezier.py`), sampled by
-//!   the plant at its inner-loop rate;
+//!   the plant at its inner-loop rate; [`minjerk`]: Sawyer's (`minjerk.py`), and minimum-jerk
+//!   moves and holds as trajectory builders; [`server`]: the choice between them;
 //! - [`timing`]: C2 time parameterisation of a waypoint path to a maximum joint speed;
 //! - [`generator`]: functional pick-and-place motions over the front/side workspace;
 //! - [`sets`]: seeded, order-independent training and evaluation sets that never overlap;
@@ -16,7 +17,9 @@ pub mod csv;
 mod error;
 pub mod generator;
 pub mod jtas;
+pub mod minjerk;
 pub mod savgol;
+pub mod server;
 pub mod sets;
 pub mod spline;
 pub mod timing;
@@ -28,6 +31,8 @@ mod testdata;
 pub use error::TrajError;
 pub use generator::{GenConfig, Generator, Sample, Workspace};
 pub use jtas::{Channels, Interpolator};
+pub use minjerk::{concat, hold, min_jerk_move, MinJerk};
+pub use server::{Interpolation, Server};
 pub use savgol::{savgol, SavGol};
 pub use sets::{eval_set, motion, training_set, training_speed, Domain, SPEEDS};
 pub use spline::{spline_derivative, spline_derivative_columns, Boundary, CubicSpline};

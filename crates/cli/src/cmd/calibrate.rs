@@ -10,9 +10,9 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Plant profile TOML (default: the built-in Baxter profile).
+    /// Plant profile: a built-in name (baxter) or a profile TOML file (default: baxter).
     #[arg(long)]
-    profile: Option<PathBuf>,
+    profile: Option<String>,
     /// Seed of the evaluation motions (evaluation domain) and the sensor noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,

@@ -19,9 +19,9 @@ pub struct Args {
     /// Output dataset file.
     #[arg(long, default_value = "data/train.fsd")]
     out: PathBuf,
-    /// Plant profile TOML (default: the built-in Baxter profile).
+    /// Plant profile: a built-in name (baxter) or a profile TOML file (default: baxter).
     #[arg(long)]
-    profile: Option<PathBuf>,
+    profile: Option<String>,
     /// Inner controller: position, position_w_id or torque.
     #[arg(long, default_value = "position_w_id")]
     mode: String,
@@ -40,12 +40,9 @@ pub enum CollectError {
     Mode(String),
 }
 
-/// Load `--profile` or the built-in Baxter profile.
-pub fn load_profile(path: &Option<PathBuf>) -> Result<Profile, SimError> {
-    match path {
-        Some(p) => Profile::from_file(p),
-        None => Ok(Profile::baxter()),
-    }
+/// `--profile`: a built-in name (`baxter`) or a profile TOML file; default `baxter`.
+pub fn load_profile(spec: &Option<String>) -> Result<Profile, SimError> {
+    Profile::resolve(spec.as_deref().unwrap_or("baxter"))
 }
 
 pub fn run(args: &Args) -> Result<(), CollectError> {
