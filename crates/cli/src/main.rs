@@ -4,7 +4,7 @@
 mod cmd;
 mod progress;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -28,6 +28,8 @@ enum Command {
     Collect(cmd::collect::Args),
     /// Export a dataset file to CSV.
     Export(cmd::export::Args),
+    /// Turn a real arm's log (ROS 1 bag, ROS 2 MCAP or rosbag2 folder, CSV) into a dataset file.
+    Import(cmd::import::Args),
     /// Run the paper's protocol on the simulated baseline and compare with the real robot.
     Calibrate(cmd::calibrate::Args),
     /// Train a model (fc, rnn, dwh, fin, fin-dwh) on a dataset file.
@@ -36,19 +38,43 @@ enum Command {
     Feedforward(cmd::feedforward::Args),
     /// List the model architectures with their parameter counts.
     Models(cmd::models::Args),
+    /// Run a desired trajectory (or learned commands) on a simulated arm and print its metrics.
+    Simulate(cmd::simulate::Args),
+    /// Write the paper's training motions for an arm as trajectory CSV files to run on it.
+    Plan(cmd::plan::Args),
+}
+
+/// The command line, with every option value allowed to be a negative number: `--payload -3`
+/// reaches the command (whose range check then names the value) instead of being taken for a
+/// flag, so `--payload=-3` is not needed.
+fn command() -> clap::Command {
+    Cli::command().mut_subcommands(|sub| {
+        sub.mut_args(|a| {
+            if a.get_action().takes_values() {
+                a.allow_negative_numbers(true)
+            } else {
+                a
+            }
+        })
+    })
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let mut cli_command = command();
+    let matches = cli_command.get_matches_mut();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.format(&mut cli_command).exit());
     let result: Result<(), Box<dyn std::error::Error>> = match cli.command {
         Command::Reproduce(args) => cmd::reproduce::run(&args).map_err(Into::into),
         Command::Robot(args) => cmd::robot::run(&args).map_err(Into::into),
         Command::Collect(args) => cmd::collect::run(&args).map_err(Into::into),
         Command::Export(args) => cmd::export::run(&args).map_err(Into::into),
+        Command::Import(args) => cmd::import::run(&args).map_err(Into::into),
         Command::Calibrate(args) => cmd::calibrate::run(&args).map_err(Into::into),
         Command::Train(args) => cmd::train::run(&args).map_err(Into::into),
         Command::Feedforward(args) => cmd::feedforward::run(&args).map_err(Into::into),
         Command::Models(args) => cmd::models::run(&args).map_err(Into::into),
+        Command::Simulate(args) => cmd::simulate::run(&args).map_err(Into::into),
+        Command::Plan(args) => cmd::plan::run(&args).map_err(Into::into),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -67,5 +93,25 @@ fn main() -> ExitCode {
             }
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn negative_numbers_are_values_not_flags() {
+        command().debug_assert();
+        let m = command()
+            .try_get_matches_from(["foresight", "collect", "--payload", "-3", "--minutes", "-1e-2"])
+            .expect("negative values parse");
+        let (_, sub) = m.subcommand().unwrap();
+        assert_eq!(sub.get_one::<f64>("payload"), Some(&-3.0));
+        assert_eq!(sub.get_one::<f64>("minutes"), Some(&-0.01));
+        // A real unknown flag is still an error.
+        assert!(command()
+            .try_get_matches_from(["foresight", "collect", "--payload", "-x"])
+            .is_err());
     }
 }

@@ -18,14 +18,13 @@ pub mod model_file;
 pub mod net;
 mod norm;
 mod params;
-#[cfg(test)]
-mod testing;
+pub mod testing;
 pub mod window;
 
 pub use arch::{Arch, Init, Layout, Spec};
 pub use error::DeployError;
 pub use feedforward::{commands_raw, feedforward, ClampReport, GOAL_BLEND_S};
 pub use model_file::{ModelFile, RobotInfo, TrainInfo, MODEL_VERSION};
-pub use net::{Net, Workspace};
+pub use net::{Net, StepFault, Workspace};
 pub use norm::Norm;
 pub use params::{Param, Params};

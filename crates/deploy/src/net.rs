@@ -8,7 +8,16 @@
 //! Streaming: [`Net::reset`] puts a workspace at rest (zero LTI state and RNN hidden state, as
 //! at the start of every training sequence), then each [`Net::step`] consumes the window
 //! `[θ(t), θ̇(t), θ̈(t), θ(t+1), θ̇(t+1), θ̈(t+1)]` and returns `[θ(t+1), θ̇(t+1)]`, so a
-//! control loop can feed one window per tick. [`Net::run`] is reset + one step per window.
+//! control loop can feed one window per tick. [`Net::run`] is reset + the same computation over
+//! the whole sequence.
+//!
+//! Speed: [`Net::run`] takes the windows [`BLOCK`] at a time. The layers without state (the
+//! MLPs, FIN-DWH's FIN, the DWH static blocks) then run as matrix-matrix products over the
+//! block, each weight loaded once for [`ROWS`] windows while it sits in L1 cache, and each LTI
+//! block runs its recursion through the whole block with [`CHAINS`] independent filters
+//! interleaved in registers. Only the LTI recursion is sequential in time. Every output is the
+//! same f32 expression summed in the same order whatever the block size, so a whole run and
+//! one [`Net::step`] per window agree bit for bit (tested).
 
 use crate::arch::{branch, Arch, Layout, LTI_NA, LTI_NB, LTI_NK};
 use crate::error::DeployError;
@@ -19,6 +28,16 @@ use crate::window::NEXT;
 
 /// Outputs computed together in registers.
 const LANES: usize = 16;
+
+/// Windows [`Net::run`] processes together (the block size of every buffer in [`Workspace`]).
+const BLOCK: usize = 32;
+
+/// Windows a [`Dense`] layer computes together, sharing each load of a weight block.
+const ROWS: usize = 4;
+
+/// LTI filters (one input, one block of outputs each) run together through a block of windows,
+/// enough independent recursions to hide each one's latency.
+const CHAINS: usize = 4;
 
 /// A Linear layer with its weight stored transposed (in × out), the out dimension padded with
 /// zeros to a multiple of [`LANES`], so each block of outputs accumulates in registers.
@@ -48,20 +67,49 @@ impl Dense {
         Ok(Dense { wt, b: bp, ni, no })
     }
 
+    /// Padded output width: the row stride of this layer's outputs.
+    fn np(&self) -> usize {
+        self.b.len()
+    }
+
+    /// `rows` inputs (row r at `x[r · xs ..]`, its first `ni` values used) → `rows` outputs,
+    /// [`Dense::np`] apart in `y`, through a ReLU when `relu`.
     #[inline(always)]
-    fn apply(&self, x: &[f32], y: &mut [f32]) {
-        let np = self.b.len();
-        let x = &x[..self.ni];
+    fn apply(&self, x: &[f32], xs: usize, rows: usize, y: &mut [f32], relu: bool) {
+        let mut r = 0;
+        while r + ROWS <= rows {
+            self.rows::<ROWS>(x, xs, r, y, relu);
+            r += ROWS;
+        }
+        for r in r..rows {
+            self.rows::<1>(x, xs, r, y, relu);
+        }
+    }
+
+    /// Rows `r0 .. r0 + R`. Each output is its bias plus Σ_i w_oi x_i, summed in input order,
+    /// so it does not depend on how many rows are computed together.
+    #[inline(always)]
+    fn rows<const R: usize>(&self, x: &[f32], xs: usize, r0: usize, y: &mut [f32], relu: bool) {
+        let np = self.np();
+        let xr: [&[f32]; R] = std::array::from_fn(|r| &x[(r0 + r) * xs..][..self.ni]);
         for o0 in (0..np).step_by(LANES) {
-            let mut acc = [0f32; LANES];
-            acc.copy_from_slice(&self.b[o0..o0 + LANES]);
-            for (row, &xi) in self.wt.chunks_exact(np).zip(x) {
-                let w = &row[o0..o0 + LANES];
-                for k in 0..LANES {
-                    acc[k] += w[k] * xi;
+            let bias: &[f32; LANES] = self.b[o0..o0 + LANES].try_into().expect("LANES");
+            let mut acc = [*bias; R];
+            for (i, row) in self.wt.chunks_exact(np).enumerate() {
+                let w: &[f32; LANES] = row[o0..o0 + LANES].try_into().expect("LANES");
+                for (a, x) in acc.iter_mut().zip(&xr) {
+                    let xi = x[i];
+                    for k in 0..LANES {
+                        a[k] += w[k] * xi;
+                    }
                 }
             }
-            y[o0..o0 + LANES].copy_from_slice(&acc);
+            for (r, a) in acc.iter().enumerate() {
+                let out = &mut y[(r0 + r) * np + o0..][..LANES];
+                for (o, v) in out.iter_mut().zip(a) {
+                    *o = if relu { v.max(0.0) } else { *v };
+                }
+            }
         }
     }
 }
@@ -82,23 +130,42 @@ impl Mlp {
         Ok(Mlp { layers })
     }
 
+    /// One output buffer per layer, for [`BLOCK`] rows.
     fn workspace(&self) -> Vec<Vec<f32>> {
-        self.layers.iter().map(|l| vec![0f32; l.b.len()]).collect()
+        self.layers
+            .iter()
+            .map(|l| vec![0f32; BLOCK * l.np()])
+            .collect()
     }
 
-    /// Output of the last layer, left in the last buffer of `bufs` (each padded to [`LANES`]).
+    /// Row stride of the outputs [`Mlp::apply`] returns.
+    fn np(&self) -> usize {
+        self.layers[self.layers.len() - 1].np()
+    }
+
+    /// `rows` inputs (stride `xs`) through every layer; the outputs are left in the last buffer
+    /// of `bufs`, [`Mlp::np`] apart.
     #[inline(always)]
-    fn apply<'w>(&self, x: &[f32], bufs: &'w mut [Vec<f32>]) -> &'w [f32] {
+    fn apply<'w>(&self, x: &[f32], xs: usize, rows: usize, bufs: &'w mut [Vec<f32>]) -> &'w [f32] {
         let last = self.layers.len() - 1;
         for (k, l) in self.layers.iter().enumerate() {
             let (done, rest) = bufs.split_at_mut(k);
-            let input = if k == 0 { x } else { &done[k - 1] };
-            l.apply(input, &mut rest[0]);
-            if k < last {
-                rest[0].iter_mut().for_each(|v| *v = v.max(0.0));
-            }
+            let (input, stride) = match k {
+                0 => (x, xs),
+                _ => (done[k - 1].as_slice(), self.layers[k - 1].np()),
+            };
+            l.apply(input, stride, rows, &mut rest[0], k < last);
         }
-        &bufs[last][..self.layers[last].no]
+        &bufs[last]
+    }
+}
+
+/// Copies the first `width` values of each of `rows` rows of `src` (stride `ss`) into `dst`
+/// (stride `ds`).
+#[inline(always)]
+fn copy_rows(src: &[f32], ss: usize, dst: &mut [f32], ds: usize, width: usize, rows: usize) {
+    for (d, s) in dst.chunks_mut(ds).zip(src.chunks(ss)).take(rows) {
+        d[..width].copy_from_slice(&s[..width]);
     }
 }
 
@@ -118,16 +185,13 @@ struct Lti {
 struct LtiState {
     /// u(t − 1), one per input.
     u1: Vec<f32>,
-    /// y_oi at two past steps, (ni × np) each; `flip` says which holds t − 1.
+    /// y_oi(t − 1), (ni × np).
     y1: Vec<f32>,
+    /// y_oi(t − 2), (ni × np).
     y2: Vec<f32>,
-    /// True when `y2` holds y_oi(t − 1).
-    flip: bool,
-    /// y_o(t), padded to a multiple of [`LANES`].
-    out: Vec<f32>,
 }
 
-// The fused step below is written for the paper's block orders.
+// The recursion below is written for the paper's block orders.
 const _: () = assert!(LTI_NB == 2 && LTI_NA == 2 && LTI_NK == 0);
 
 impl Lti {
@@ -166,40 +230,72 @@ impl Lti {
             u1: vec![0f32; self.ni],
             y1: vec![0f32; n],
             y2: vec![0f32; n],
-            flip: false,
-            out: vec![0f32; self.padded()],
         }
     }
 
-    /// y_oi(t) = b0 u_i(t) + b1 u_i(t−1) − a1 y_oi(t−1) − a2 y_oi(t−2); y_o(t) = Σ_i y_oi(t).
+    /// The filter over `rows` time steps: inputs u (row t at `u[t · us ..]`) → outputs
+    /// y_o(t) = Σ_i y_oi(t) into `y` (rows of [`Lti::padded`]), where
+    /// y_oi(t) = b0 u_i(t) + b1 u_i(t−1) − a1 y_oi(t−1) − a2 y_oi(t−2), evaluated left to right
+    /// and summed in input order.
     #[inline(always)]
-    fn step<'s>(&self, u: &[f32], s: &'s mut LtiState) -> &'s [f32] {
-        let (ni, np) = (self.ni, self.padded());
-        let [b0, b1, a1, a2] = &self.c;
-        // y_oi(t − 1) is in `prev`; y_oi(t) overwrites y_oi(t − 2) in `older`, then they swap.
-        let (prev, older) = if s.flip {
-            (&s.y2, &mut s.y1)
-        } else {
-            (&s.y1, &mut s.y2)
-        };
+    fn run(&self, u: &[f32], us: usize, rows: usize, s: &mut LtiState, y: &mut [f32]) {
+        y[..rows * self.padded()].fill(0.0);
+        let mut i = 0;
+        while i + CHAINS <= self.ni {
+            self.chains::<CHAINS>(i, u, us, rows, s, y);
+            i += CHAINS;
+        }
+        for i in i..self.ni {
+            self.chains::<1>(i, u, us, rows, s, y);
+        }
+        if rows > 0 {
+            s.u1.copy_from_slice(&u[(rows - 1) * us..][..self.ni]);
+        }
+    }
+
+    /// Inputs `i0 .. i0 + G` through the block, each block of outputs at a time, their states
+    /// in registers; each input's contribution is added in input order.
+    #[inline(always)]
+    fn chains<const G: usize>(
+        &self,
+        i0: usize,
+        u: &[f32],
+        us: usize,
+        rows: usize,
+        s: &mut LtiState,
+        y: &mut [f32],
+    ) {
+        let np = self.padded();
         for o0 in (0..np).step_by(LANES) {
-            let mut acc = [0f32; LANES];
-            for (i, (&ui, &u1i)) in u[..ni].iter().zip(&s.u1).enumerate() {
-                let r = i * np + o0..i * np + o0 + LANES;
-                let lane = |v: &[f32]| -> [f32; LANES] { v[r.clone()].try_into().expect("LANES") };
-                let (b0, b1, a1, a2, y1) = (lane(b0), lane(b1), lane(a1), lane(a2), lane(prev));
-                let y2: &mut [f32; LANES] = (&mut older[r.clone()]).try_into().expect("LANES");
-                for k in 0..LANES {
-                    let v = b0[k] * ui + b1[k] * u1i - a1[k] * y1[k] - a2[k] * y2[k];
-                    y2[k] = v;
-                    acc[k] += v;
+            let at = |g: usize| (i0 + g) * np + o0;
+            let lane = |v: &[f32], g: usize| -> [f32; LANES] {
+                v[at(g)..][..LANES].try_into().expect("LANES")
+            };
+            let c: [[[f32; LANES]; 4]; G] =
+                std::array::from_fn(|g| std::array::from_fn(|j| lane(&self.c[j], g)));
+            let mut y1: [[f32; LANES]; G] = std::array::from_fn(|g| lane(&s.y1, g));
+            let mut y2: [[f32; LANES]; G] = std::array::from_fn(|g| lane(&s.y2, g));
+            let mut u1: [f32; G] = std::array::from_fn(|g| s.u1[i0 + g]);
+            for (ut, out) in u.chunks(us).zip(y.chunks_exact_mut(np)).take(rows) {
+                let ut = &ut[i0..i0 + G];
+                let out: &mut [f32; LANES] = (&mut out[o0..o0 + LANES]).try_into().expect("LANES");
+                for g in 0..G {
+                    let [b0, b1, a1, a2] = &c[g];
+                    let (ui, u1i) = (ut[g], u1[g]);
+                    for k in 0..LANES {
+                        let v = b0[k] * ui + b1[k] * u1i - a1[k] * y1[g][k] - a2[k] * y2[g][k];
+                        y2[g][k] = y1[g][k];
+                        y1[g][k] = v;
+                        out[k] += v;
+                    }
+                    u1[g] = ui;
                 }
             }
-            s.out[o0..o0 + LANES].copy_from_slice(&acc);
+            for g in 0..G {
+                s.y1[at(g)..][..LANES].copy_from_slice(&y1[g]);
+                s.y2[at(g)..][..LANES].copy_from_slice(&y2[g]);
+            }
         }
-        s.flip = !s.flip;
-        s.u1.copy_from_slice(&u[..ni]);
-        &s.out[..self.no]
     }
 }
 
@@ -239,18 +335,24 @@ pub struct Net {
 #[derive(Clone, Debug)]
 struct BranchWs {
     g1: LtiState,
+    /// G1's outputs, [`BLOCK`] rows.
+    g1_out: Vec<f32>,
     f: Vec<Vec<f32>>,
     g2: LtiState,
+    /// G2's outputs, [`BLOCK`] rows.
+    g2_out: Vec<f32>,
 }
 
-/// Buffers and state for one stream of inference through a [`Net`].
+/// Buffers and state for one stream of inference through a [`Net`], each buffer [`BLOCK`]
+/// windows deep.
 #[derive(Clone, Debug)]
 pub struct Workspace {
-    /// Standardised input (and, for FIN-DWH / RNN, the appended FIN output / hidden state).
+    /// Standardised inputs, rows of 8N (and, for FIN-DWH / RNN, the appended FIN output /
+    /// hidden state after the first 6N).
     x: Vec<f32>,
-    /// FIN-DWH: the input mapped into FIN's standardisation.
+    /// FIN-DWH: the inputs mapped into FIN's standardisation, rows of 6N.
     xf: Vec<f32>,
-    /// Standardised output.
+    /// Standardised outputs, rows of 2N.
     y: Vec<f32>,
     mlp: Vec<Vec<f32>>,
     hidden: Vec<Vec<f32>>,
@@ -365,9 +467,9 @@ impl Net {
     pub fn workspace(&self) -> Workspace {
         let (i, o) = (6 * self.n, 2 * self.n);
         let mut ws = Workspace {
-            x: vec![0f32; i + o],
-            xf: vec![0f32; i],
-            y: vec![0f32; o],
+            x: vec![0f32; BLOCK * (i + o)],
+            xf: vec![0f32; BLOCK * i],
+            y: vec![0f32; BLOCK * o],
             mlp: Vec::new(),
             hidden: Vec::new(),
             branches: Vec::new(),
@@ -386,8 +488,10 @@ impl Net {
                     .iter()
                     .map(|b| BranchWs {
                         g1: b.g1.state(),
+                        g1_out: vec![0f32; BLOCK * b.g1.padded()],
                         f: b.f.workspace(),
                         g2: b.g2.state(),
+                        g2_out: vec![0f32; BLOCK * b.g2.padded()],
                     })
                     .collect();
             }
@@ -403,128 +507,176 @@ impl Net {
                 s.u1.fill(0.0);
                 s.y1.fill(0.0);
                 s.y2.fill(0.0);
-                s.flip = false;
             }
         }
     }
 
     /// One step: the 6N-element window (physical units) → [θ(t+1), θ̇(t+1)] into `out` (2N):
-    /// the window's own next point plus the model's residual (see [`crate::data`]).
-    /// Errors on wrong lengths or a non-finite input or output; never allocates.
+    /// the window's own next point plus the model's residual (see [`crate::window`]).
+    /// Errors on wrong lengths or a non-finite input or output; never allocates, except for
+    /// the message of an error ([`Net::step_rt`] does not even then).
     pub fn step(
         &self,
         ws: &mut Workspace,
         window: &[f64],
         out: &mut [f64],
     ) -> Result<(), DeployError> {
-        let (i, o) = (6 * self.n, 2 * self.n);
-        if window.len() != i || out.len() != o {
-            return Err(DeployError::Data(format!(
-                "step: window of {} and output of {} values; the model needs {i} and {o}",
-                window.len(),
-                out.len()
-            )));
-        }
-        if let Some(c) = window.iter().position(|v| !v.is_finite()) {
-            return Err(DeployError::NonFinite {
-                what: "input window".into(),
-                row: 0,
-                col: c,
-            });
-        }
-        for ((x, w), (m, s)) in
-            ws.x.iter_mut()
-                .zip(window)
-                .zip(self.norm.in_mean.iter().zip(&self.norm.in_std))
-        {
-            *x = ((w - m) / s) as f32;
-        }
-        self.forward(ws);
-        // Residual output: the window's own next point plus the learned, destandardised offset.
-        let base = &window[NEXT * self.n..(NEXT + 2) * self.n];
-        for (((v, y), (m, s)), b) in out
-            .iter_mut()
-            .zip(&ws.y)
-            .zip(self.norm.out_mean.iter().zip(&self.norm.out_std))
-            .zip(base)
-        {
-            *v = b + *y as f64 * s + m;
-        }
-        if let Some(c) = out.iter().position(|v| !v.is_finite()) {
-            return Err(DeployError::NonFinite {
-                what: "model output".into(),
-                row: 0,
-                col: c,
-            });
-        }
-        Ok(())
+        Ok(self.step_rt(ws, window, out)?)
     }
 
-    /// The network on the standardised input in `ws.x`, leaving the standardised output in
-    /// `ws.y`. On x86-64 it runs a copy compiled for the widest vector unit the CPU has
-    /// (detected once, in [`Net::new`]): AVX-512 holds a block of [`LANES`] outputs in one
+    /// [`Net::step`] for a real-time loop: the error is a plain value ([`StepFault`]), so no
+    /// path allocates, locks or panics. On a non-finite input nothing is computed and the state
+    /// is left as it was.
+    pub fn step_rt(
+        &self,
+        ws: &mut Workspace,
+        window: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), StepFault> {
+        let (i, o) = (6 * self.n, 2 * self.n);
+        if window.len() != i || out.len() != o {
+            return Err(StepFault::Length {
+                window: window.len(),
+                out: out.len(),
+                need_window: i,
+                need_out: o,
+            });
+        }
+        self.block(ws, window, out)
+    }
+
+    /// Up to [`BLOCK`] whole windows (row-major, 6N each; one at a time for the RNN, whose
+    /// hidden state is the input of its next step) → their outputs (2N each), continuing from
+    /// the state in `ws`. As if stepped one by one: the windows before a non-finite one are
+    /// computed, and the first fault in time order is returned (row = window in the block).
+    fn block(&self, ws: &mut Workspace, windows: &[f64], out: &mut [f64]) -> Result<(), StepFault> {
+        let (n, i, o) = (self.n, 6 * self.n, 2 * self.n);
+        let bad_input = windows.iter().position(|v| !v.is_finite());
+        let rows = bad_input.map_or(windows.len(), |k| k - k % i) / i;
+        for (x, w) in
+            ws.x.chunks_exact_mut(i + o)
+                .zip(windows.chunks_exact(i))
+                .take(rows)
+        {
+            for ((x, w), (m, s)) in x
+                .iter_mut()
+                .zip(w)
+                .zip(self.norm.in_mean.iter().zip(&self.norm.in_std))
+            {
+                *x = ((w - m) / s) as f32;
+            }
+        }
+        if rows > 0 {
+            self.forward(ws, rows);
+        }
+        // Residual output: the window's own next point plus the learned, destandardised offset.
+        for ((v, y), w) in out
+            .chunks_exact_mut(o)
+            .zip(ws.y.chunks_exact(o))
+            .zip(windows.chunks_exact(i))
+            .take(rows)
+        {
+            let base = &w[NEXT * n..(NEXT + 2) * n];
+            for (((v, y), (m, s)), b) in v
+                .iter_mut()
+                .zip(y)
+                .zip(self.norm.out_mean.iter().zip(&self.norm.out_std))
+                .zip(base)
+            {
+                *v = b + *y as f64 * s + m;
+            }
+        }
+        let fault = |output: bool, k: usize, width: usize| StepFault::NonFinite {
+            output,
+            row: k / width,
+            col: k % width,
+        };
+        if let Some(k) = out[..rows * o].iter().position(|v| !v.is_finite()) {
+            return Err(fault(true, k, o));
+        }
+        match bad_input {
+            Some(k) => Err(fault(false, k, i)),
+            None => Ok(()),
+        }
+    }
+
+    /// The network on the `rows` standardised inputs in `ws.x`, leaving the standardised
+    /// outputs in `ws.y`. On x86-64 it runs a copy compiled for the widest vector unit the CPU
+    /// has (detected once, in [`Net::new`]): AVX-512 holds a block of [`LANES`] outputs in one
     /// register, AVX2 in two. Every copy does the same f32 operations in the same order (no
     /// fused multiply-adds), so they agree bit for bit.
-    fn forward(&self, ws: &mut Workspace) {
+    fn forward(&self, ws: &mut Workspace, rows: usize) {
         match self.simd {
             // SAFETY: `Simd::detect` found AVX-512F on this CPU.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { self.forward_avx512(ws) },
+            Simd::Avx512 => unsafe { self.forward_avx512(ws, rows) },
             // SAFETY: `Simd::detect` found AVX2 on this CPU.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx2 => unsafe { self.forward_avx2(ws) },
-            Simd::Portable => self.forward_portable(ws),
+            Simd::Avx2 => unsafe { self.forward_avx2(ws, rows) },
+            Simd::Portable => self.forward_portable(ws, rows),
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    fn forward_avx512(&self, ws: &mut Workspace) {
-        self.forward_portable(ws)
+    fn forward_avx512(&self, ws: &mut Workspace, rows: usize) {
+        self.forward_portable(ws, rows)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn forward_avx2(&self, ws: &mut Workspace) {
-        self.forward_portable(ws)
+    fn forward_avx2(&self, ws: &mut Workspace, rows: usize) {
+        self.forward_portable(ws, rows)
     }
 
     #[inline(always)]
-    fn forward_portable(&self, ws: &mut Workspace) {
-        let (i, o) = (6 * self.n, 2 * self.n);
+    fn forward_portable(&self, ws: &mut Workspace, rows: usize) {
+        let (n, i, o) = (self.n, 6 * self.n, 2 * self.n);
+        let xs = i + o;
         match &self.body {
             Body::Mlp(m) => {
-                let y = m.apply(&ws.x[..i], &mut ws.mlp);
-                ws.y.copy_from_slice(y);
+                let y = m.apply(&ws.x, xs, rows, &mut ws.mlp);
+                copy_rows(y, m.np(), &mut ws.y, o, o, rows);
             }
             Body::Rnn { out, hidden } => {
-                ws.y.copy_from_slice(out.apply(&ws.x, &mut ws.mlp));
-                let h = hidden.apply(&ws.x, &mut ws.hidden);
-                ws.x[i..].copy_from_slice(h);
+                debug_assert_eq!(rows, 1, "the RNN steps one window at a time");
+                let y = out.apply(&ws.x, xs, 1, &mut ws.mlp);
+                ws.y[..o].copy_from_slice(&y[..o]);
+                let h = hidden.apply(&ws.x, xs, 1, &mut ws.hidden);
+                ws.x[i..xs].copy_from_slice(&h[..o]);
             }
             Body::Dwh { fin, branches } => {
                 let width = if let Some((f, scale, shift)) = fin {
-                    for (((xf, x), s), c) in ws.xf.iter_mut().zip(&ws.x[..i]).zip(scale).zip(shift)
+                    for (xf, x) in ws
+                        .xf
+                        .chunks_exact_mut(i)
+                        .zip(ws.x.chunks_exact(xs))
+                        .take(rows)
                     {
-                        *xf = x * s + c;
+                        for (((xf, x), s), c) in xf.iter_mut().zip(x).zip(scale).zip(shift) {
+                            *xf = x * s + c;
+                        }
                     }
-                    let y = f.apply(&ws.xf, &mut ws.mlp);
-                    ws.x[i..].copy_from_slice(y);
+                    let y = f.apply(&ws.xf, i, rows, &mut ws.mlp);
+                    copy_rows(y, f.np(), &mut ws.x[i..], xs, o, rows);
                     i + o
                 } else {
                     i
                 };
+                debug_assert!(branches.iter().all(|b| b.g1.ni == width));
                 for (k, (b, s)) in branches.iter().zip(&mut ws.branches).enumerate() {
-                    let g1 = b.g1.step(&ws.x[..width], &mut s.g1);
-                    let h = b.f.apply(g1, &mut s.f);
-                    let y = b.g2.step(h, &mut s.g2);
-                    ws.y[k * self.n..(k + 1) * self.n].copy_from_slice(y);
+                    b.g1.run(&ws.x, xs, rows, &mut s.g1, &mut s.g1_out);
+                    let h = b.f.apply(&s.g1_out, b.g1.padded(), rows, &mut s.f);
+                    b.g2.run(h, b.f.np(), rows, &mut s.g2, &mut s.g2_out);
+                    copy_rows(&s.g2_out, b.g2.padded(), &mut ws.y[k * n..], o, n, rows);
                 }
             }
         }
     }
 
-    /// A whole sequence from rest: `windows` (T × 6N, row-major) → `out` (T × 2N).
+    /// A whole sequence from rest: `windows` (T × 6N, row-major) → `out` (T × 2N), the same
+    /// numbers as [`Net::reset`] and one [`Net::step`] per window, computed [`BLOCK`] windows
+    /// at a time.
     pub fn run(
         &self,
         ws: &mut Workspace,
@@ -540,19 +692,77 @@ impl Net {
             )));
         }
         self.reset(ws);
-        for (t, (w, y)) in windows
-            .chunks_exact(i)
-            .zip(out.chunks_exact_mut(o))
+        let rows = match self.body {
+            Body::Rnn { .. } => 1,
+            _ => BLOCK,
+        };
+        for (b, (w, y)) in windows
+            .chunks(rows * i)
+            .zip(out.chunks_mut(rows * o))
             .enumerate()
         {
-            self.step(ws, w, y).map_err(|e| match e {
-                DeployError::NonFinite { what, col, .. } => {
-                    DeployError::NonFinite { what, row: t, col }
-                }
-                e => e,
+            self.block(ws, w, y).map_err(|f| match f {
+                StepFault::NonFinite { output, row, col } => StepFault::NonFinite {
+                    output,
+                    row: b * rows + row,
+                    col,
+                },
+                f => f,
             })?;
         }
         Ok(())
+    }
+}
+
+/// Why a step failed, as a plain value: building it allocates nothing, so a real-time caller
+/// can inspect it ([`Net::step_rt`]). It converts into the matching [`DeployError`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum StepFault {
+    /// The window or the output buffer has the wrong length.
+    #[error(
+        "step: window of {window} and output of {out} values; the model needs {need_window} \
+         and {need_out}"
+    )]
+    Length {
+        /// Window values given.
+        window: usize,
+        /// Output values given.
+        out: usize,
+        /// Window values the model needs (6N).
+        need_window: usize,
+        /// Output values the model gives (2N).
+        need_out: usize,
+    },
+    /// A value that must be finite is not.
+    #[error(
+        "non-finite value in {} at row {row}, column {col}",
+        if *output { "model output" } else { "input window" }
+    )]
+    NonFinite {
+        /// True for the model output, false for the input window.
+        output: bool,
+        /// Time step (0 for a single step).
+        row: usize,
+        /// Channel.
+        col: usize,
+    },
+}
+
+impl From<StepFault> for DeployError {
+    fn from(f: StepFault) -> DeployError {
+        match f {
+            StepFault::Length { .. } => DeployError::Data(f.to_string()),
+            StepFault::NonFinite { output, row, col } => DeployError::NonFinite {
+                what: if output {
+                    "model output"
+                } else {
+                    "input window"
+                }
+                .into(),
+                row,
+                col,
+            },
+        }
     }
 }
 
@@ -564,24 +774,121 @@ mod tests {
         crate::testing::model(arch, 7, seed)
     }
 
+    /// Rows of standardised input one forward pass takes for `arch`.
+    fn rows(arch: Arch) -> usize {
+        if arch == Arch::Rnn {
+            1
+        } else {
+            BLOCK
+        }
+    }
+
     /// The copy this CPU runs (AVX-512, AVX2 or portable) against the portable one, over 30
-    /// steps so the LTI and RNN states are exercised too.
+    /// passes so the LTI and RNN states are exercised too.
     #[test]
     fn every_vector_width_gives_the_same_bits() {
         for arch in Arch::ALL {
             let net = Net::new(&model(arch, 3)).unwrap();
             let (mut fast, mut portable) = (net.workspace(), net.workspace());
+            let rows = rows(arch);
             for t in 0..30 {
-                for (k, (a, b)) in fast.x[..42].iter_mut().zip(&mut portable.x).enumerate() {
-                    *a = ((t * 42 + k) as f32 * 0.37).sin();
-                    *b = *a;
+                for r in 0..rows {
+                    let (a, b) = (&mut fast.x[r * 56..], &mut portable.x[r * 56..]);
+                    for (k, (a, b)) in a[..42].iter_mut().zip(&mut b[..42]).enumerate() {
+                        *a = (((t * rows + r) * 42 + k) as f32 * 0.37).sin();
+                        *b = *a;
+                    }
                 }
-                net.forward(&mut fast);
-                net.forward_portable(&mut portable);
+                net.forward(&mut fast, rows);
+                net.forward_portable(&mut portable, rows);
                 let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&fast.y), bits(&portable.y), "{arch}, step {t}");
+                assert_eq!(bits(&fast.y), bits(&portable.y), "{arch}, pass {t}");
                 assert!(fast.y.iter().any(|v| *v != 0.0), "{arch}: zero output");
             }
+        }
+    }
+
+    /// 79 windows (two whole blocks and a part), smooth but not constant.
+    fn windows() -> Vec<f64> {
+        (0..79 * 42)
+            .map(|k| ((k / 42) as f64 * 0.1 + (k % 42) as f64).sin())
+            .collect()
+    }
+
+    #[test]
+    fn a_run_equals_one_step_per_window_bit_for_bit() {
+        let w = windows();
+        for arch in Arch::ALL {
+            let net = Net::new(&model(arch, 4)).unwrap();
+            let mut ws = net.workspace();
+            let mut whole = vec![0.0; 79 * 14];
+            net.run(&mut ws, &w, &mut whole).unwrap();
+            let mut again = vec![0.0; 79 * 14];
+            net.run(&mut ws, &w, &mut again).unwrap();
+            assert_eq!(whole, again, "{arch}: a second run starts from rest");
+            net.reset(&mut ws);
+            for (t, (win, want)) in w.chunks_exact(42).zip(whole.chunks_exact(14)).enumerate() {
+                let mut y = [0.0; 14];
+                net.step(&mut ws, win, &mut y).unwrap();
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&y), bits(want), "{arch}, window {t}");
+            }
+        }
+    }
+
+    /// A non-finite input and a finite one whose output overflows (its next position, 1e308,
+    /// plus an output mean of 1e308): whichever comes first in time is reported, in whichever
+    /// block it falls.
+    #[test]
+    fn a_run_reports_the_first_fault_in_time_order() {
+        let mut m = model(Arch::FinDwh, 5);
+        m.norm.out_mean[0] = 1e308;
+        let net = Net::new(&m).unwrap();
+        let mut ws = net.workspace();
+        let mut y = vec![0.0; 79 * 14];
+        let mut fault = |nan_row: usize, huge_row: usize| {
+            let mut w = windows();
+            w[nan_row * 42 + 3] = f64::NAN;
+            w[huge_row * 42 + NEXT * 7] = 1e308;
+            match net.run(&mut ws, &w, &mut y).unwrap_err() {
+                DeployError::NonFinite { what, row, col } => (what, row, col),
+                e => panic!("{e}"),
+            }
+        };
+        let input = |row| ("input window".to_string(), row, 3);
+        let output = |row| ("model output".to_string(), row, 0);
+        assert_eq!(fault(40, 70), input(40));
+        assert_eq!(fault(33, 35), input(33));
+        assert_eq!(fault(40, 35), output(35));
+        assert_eq!(fault(78, 3), output(3));
+        assert_eq!(fault(31, 31), input(31));
+    }
+
+    /// A bad window changes nothing: the next good one gives what it gives from the same state.
+    #[test]
+    fn a_refused_step_leaves_the_state_as_it_was() {
+        let net = Net::new(&model(Arch::FinDwh, 6)).unwrap();
+        let w = windows();
+        let (mut a, mut b) = (net.workspace(), net.workspace());
+        let (mut ya, mut yb) = ([0.0; 14], [0.0; 14]);
+        let mut bad = w[..42].to_vec();
+        bad[7] = f64::INFINITY;
+        for win in w.chunks_exact(42).take(5) {
+            assert_eq!(
+                net.step_rt(&mut a, &bad, &mut ya),
+                Err(StepFault::NonFinite {
+                    output: false,
+                    row: 0,
+                    col: 7
+                })
+            );
+            assert!(matches!(
+                net.step_rt(&mut a, &bad[..41], &mut ya),
+                Err(StepFault::Length { window: 41, .. })
+            ));
+            net.step(&mut a, win, &mut ya).unwrap();
+            net.step(&mut b, win, &mut yb).unwrap();
+            assert_eq!(ya, yb);
         }
     }
 }

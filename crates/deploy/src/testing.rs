@@ -1,4 +1,5 @@
-//! Deterministic models for this crate's unit tests (no random-number crate needed).
+//! Deterministic synthetic models (seeded weights, not trained) for tests and benchmarks, here
+//! and in the C and Python clients' tests (no random-number crate needed).
 
 use crate::arch::Arch;
 use crate::model_file::{ModelFile, RobotInfo};

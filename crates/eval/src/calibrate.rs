@@ -19,7 +19,7 @@ use record::Recording;
 use robot::Data;
 use serde::{Deserialize, Serialize};
 use sim::{collect, Mode, Profile};
-use traj::{GenConfig, Sample};
+use traj::Sample;
 
 /// How much of the protocol to run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -90,9 +90,45 @@ pub struct PayloadPoint {
     pub vel: f64,
 }
 
+/// What a profile is calibrated against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Targets {
+    /// The real Baxter's figures (the paper, [`crate::paper`]): the four baseline figures
+    /// within ±25 % (extra time ±30 %), position mode ≥ 1.6× the baseline, the error rising
+    /// with speed, and 1.1 kg raising the position error by 30–80 %.
+    Paper,
+    /// As hard as Baxter, for an arm without published figures (Sawyer): a baseline position
+    /// error of 0.05–0.12 rad, position mode ≥ 1.6× the baseline, the error rising with speed
+    /// at every step, and 2 kg (about half of Sawyer's rated 4 kg, unverified) raising it by
+    /// 30–80 %.
+    AsHardAsBaxter,
+}
+
+impl Targets {
+    /// The targets of `profile`: the paper's for the Baxter profile, else as hard as Baxter.
+    pub fn for_profile(profile: &Profile) -> Targets {
+        if profile.name == "baxter" {
+            Targets::Paper
+        } else {
+            Targets::AsHardAsBaxter
+        }
+    }
+
+    /// The payload whose effect is checked (kg).
+    pub fn payload_kg(self) -> f64 {
+        match self {
+            Targets::Paper => 1.1,
+            Targets::AsHardAsBaxter => 2.0,
+        }
+    }
+}
+
 /// Everything `foresight calibrate` measures.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CalibrationReport {
+    /// What the figures are checked against.
+    pub targets: Targets,
     pub baseline: Figures,
     pub position_mode: Figures,
     pub speed_sweep: Vec<SpeedPoint>,
@@ -152,7 +188,7 @@ pub fn eval_motions(
     seed: u64,
 ) -> Result<Vec<Sample>, EvalError> {
     let model = profile.model()?;
-    let mut cfg = GenConfig::default();
+    let mut cfg = profile.gen_config();
     cfg.max_duration = cfg.max_duration.max(cfg.max_duration * 0.5 / speed);
     Ok(traj::eval_set(&model, &cfg, n, speed, seed)?)
 }
@@ -164,6 +200,11 @@ pub fn run(
     opts: &CalibrateOptions,
 ) -> Result<CalibrationReport, EvalError> {
     let quiet = |_: usize| {};
+    let targets = Targets::for_profile(profile);
+    let mut payloads = opts.payloads.clone();
+    if !payloads.iter().any(|&kg| (kg - targets.payload_kg()).abs() < 1e-9) {
+        payloads.push(targets.payload_kg());
+    }
     let main = eval_motions(profile, opts.n_eval.max(opts.n_payload), 1.0, seed)?;
     let eval = &main[..opts.n_eval];
     let base = collect(profile, eval, Mode::PositionWId, 0.0, seed, quiet)?;
@@ -181,7 +222,7 @@ pub fn run(
         pos: pos0,
         vel: vel0,
     }];
-    for &kg in &opts.payloads {
+    for &kg in &payloads {
         let recs = collect(
             profile,
             &main[..opts.n_payload],
@@ -194,6 +235,7 @@ pub fn run(
         payload.push(PayloadPoint { kg, pos, vel });
     }
     Ok(CalibrationReport {
+        targets,
         baseline: figures(profile, &base)?,
         position_mode: figures(profile, &pos_mode)?,
         speed_sweep,
@@ -210,33 +252,18 @@ impl CalibrationReport {
             .map_or(self.baseline.pos.mean, |p| p.pos)
     }
 
-    /// The calibration targets: the four baseline figures within ±25 % of the paper (±30 % for
-    /// extra time), position mode at least 1.6× the baseline, error growing with speed, and a
-    /// 1.1 kg payload raising the position error by 30–80 %.
+    /// The checks of [`Targets`] on this report.
     pub fn checks(&self) -> Vec<Check> {
-        let within = |name: &str, value: f64, target: f64, tol: f64| Check {
-            name: name.to_string(),
-            value,
-            target: format!("{target} ±{:.0}%", tol * 100.0),
-            ok: (value - target).abs() <= tol * target,
-        };
         let b = &self.baseline;
-        let mut out = vec![
-            within("baseline pos (rad)", b.pos.mean, BASELINE.pos.mean, 0.25),
-            within("baseline vel (rad/s)", b.vel.mean, BASELINE.vel.mean, 0.25),
-            within(
-                "baseline eef (cm)",
-                b.eef_cm.mean,
-                BASELINE.eef_cm.mean,
-                0.25,
-            ),
-            within(
-                "baseline extra time (s)",
-                b.extra_s.mean,
-                BASELINE.extra_s.mean,
-                0.30,
-            ),
-        ];
+        let mut out = match self.targets {
+            Targets::Paper => self.paper_checks(),
+            Targets::AsHardAsBaxter => vec![Check {
+                name: "baseline pos (rad)".into(),
+                value: b.pos.mean,
+                target: "0.05 .. 0.12".into(),
+                ok: (0.05..=0.12).contains(&b.pos.mean),
+            }],
+        };
         let ratio = self.position_mode.pos.mean / b.pos.mean;
         out.push(Check {
             name: "position mode / baseline pos".into(),
@@ -251,16 +278,48 @@ impl CalibrationReport {
             target: "strictly increasing".into(),
             ok: increasing && !self.speed_sweep.is_empty(),
         });
-        if let Some(p) = self.payload.iter().find(|p| (p.kg - 1.1).abs() < 1e-9) {
+        let kg = self.targets.payload_kg();
+        if let Some(p) = self.payload.iter().find(|p| (p.kg - kg).abs() < 1e-9) {
             let rise = p.pos / self.unloaded_pos() - 1.0;
+            let paper = match self.targets {
+                Targets::Paper => " (paper 0.57)",
+                Targets::AsHardAsBaxter => "",
+            };
             out.push(Check {
-                name: "1.1 kg payload pos rise".into(),
+                name: format!("{kg} kg payload pos rise"),
                 value: rise,
-                target: "0.30 .. 0.80 (paper 0.57)".into(),
+                target: format!("0.30 .. 0.80{paper}"),
                 ok: (0.3..=0.8).contains(&rise),
             });
         }
         out
+    }
+
+    /// The four baseline figures against the real Baxter's.
+    fn paper_checks(&self) -> Vec<Check> {
+        let within = |name: &str, value: f64, target: f64, tol: f64| Check {
+            name: name.to_string(),
+            value,
+            target: format!("{target} ±{:.0}%", tol * 100.0),
+            ok: (value - target).abs() <= tol * target,
+        };
+        let b = &self.baseline;
+        vec![
+            within("baseline pos (rad)", b.pos.mean, BASELINE.pos.mean, 0.25),
+            within("baseline vel (rad/s)", b.vel.mean, BASELINE.vel.mean, 0.25),
+            within(
+                "baseline eef (cm)",
+                b.eef_cm.mean,
+                BASELINE.eef_cm.mean,
+                0.25,
+            ),
+            within(
+                "baseline extra time (s)",
+                b.extra_s.mean,
+                BASELINE.extra_s.mean,
+                0.30,
+            ),
+        ]
     }
 
     /// A plain-text table of the report next to the paper's figures, and the checks.

@@ -22,6 +22,7 @@ pub mod paper;
 mod report;
 mod results;
 pub mod schedule;
+mod simulate;
 mod stat;
 
 pub use error::EvalError;
@@ -37,4 +38,5 @@ pub use results::{
     SpeedRow,
 };
 pub use schedule::{train_all, Learned, Trained};
+pub use simulate::{simulate, Metrics, Simulated};
 pub use stat::{improvement_pct, Stat};

@@ -130,6 +130,10 @@ pub struct RunInfo {
     pub speed: f64,
     /// Whether this was a reduced (`--quick`) run.
     pub quick: bool,
+    /// Number of joints the joint errors are summed over (0 in files written before it was
+    /// recorded).
+    #[serde(default)]
+    pub joints: usize,
 }
 
 /// Every number of the evaluation.

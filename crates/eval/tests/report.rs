@@ -1,6 +1,8 @@
 //! The report writer on a small synthetic results struct: every table and figure is produced,
-//! the PNGs decode, the JSON round-trips, the paper's numbers sit beside ours, and a NaN
-//! anywhere stops the writer before it writes anything.
+//! the PNGs decode, the JSON round-trips, the paper's numbers sit beside ours, improvements carry
+//! one sign convention (positive = better than the baseline), runtimes are in microseconds,
+//! a mean and its CI have the same decimals, and a NaN anywhere stops the writer before it
+//! writes anything.
 
 use eval::{
     write_report, EefPaths, EvalError, ExampleData, Improvement, JointSeries, MethodSummary,
@@ -102,6 +104,7 @@ fn synthetic() -> Results {
             seed: 7,
             speed: 1.0,
             quick: true,
+            joints: 7,
         },
         methods,
         payload,
@@ -199,10 +202,10 @@ fn writes_every_table_and_figure_with_finite_numbers() {
     write_report(dir.path(), &results, Some(&examples())).unwrap();
 
     for (name, w, h) in [
-        ("fig_joint_s0.png", 1400, 900),
-        ("fig_eef_path.png", 1000, 1200),
-        ("fig_error_vs_speed.png", 1400, 560),
-        ("fig_pregrasp.png", 1000, 500),
+        ("fig_joint_s0.png", 1600, 900),
+        ("fig_eef_path.png", 1100, 1200),
+        ("fig_error_vs_speed.png", 1600, 560),
+        ("fig_pregrasp.png", 1600, 520),
     ] {
         let (width, height, inked) = decode(&dir.path().join(name));
         assert_eq!((width, height), (w, h), "{name}");
@@ -238,12 +241,12 @@ fn writes_every_table_and_figure_with_finite_numbers() {
         );
     }
     // Ours and the paper's side by side, in the paper's `mean±ci (impr%)` layout.
-    assert!(md.contains("| FIN-DWH | 0.028±0.0024 (60%) |"), "{md}");
+    assert!(md.contains("| FIN-DWH | 0.0276±0.0024 (+60%) |"), "{md}");
     assert!(
-        md.contains("0.036±0.0033 (48%)"),
+        md.contains("0.0360±0.0033 (+48%)"),
         "paper's FIN-DWH cell missing"
     );
-    assert!(md.contains("0.069±0.0062 (—)"));
+    assert!(md.contains("0.0690±0.0062 (—)"));
     assert!(md.contains("1 / 2"), "pre-grasp collision count missing");
     let words: Vec<&str> = md.split(|c: char| !c.is_alphanumeric()).collect();
     assert!(
@@ -251,7 +254,7 @@ fn writes_every_table_and_figure_with_finite_numbers() {
         "non-finite text in the report"
     );
     // A generated, checkable sentence: 60% against the paper's 48% beats it by > 5 pp.
-    assert!(md.contains("beats on joint position (60% vs 48%)"), "{md}");
+    assert!(md.contains("beats on joint position (+60% vs +48%)"), "{md}");
 
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("results.json")).unwrap())
@@ -268,6 +271,89 @@ fn writes_every_table_and_figure_with_finite_numbers() {
     let back: Results = serde_json::from_value(json).unwrap();
     assert_eq!(back.methods.len(), results.methods.len());
     assert!((back.methods["rnn"].eef_cm.ci95 - results.methods["rnn"].eef_cm.ci95).abs() < 1e-15);
+}
+
+/// Every `mean±ci` in `text`: the decimals of the mean and of the CI.
+fn pm_decimals(text: &str) -> Vec<(String, usize, usize)> {
+    let decimals = |num: &str| num.split('.').nth(1).map_or(0, str::len);
+    let mut out = Vec::new();
+    for (i, _) in text.match_indices('±') {
+        let before: String = text[..i]
+            .chars()
+            .rev()
+            .take_while(|c| c.is_ascii_digit() || *c == '.')
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev()
+            .collect();
+        let after: String = text[i + '±'.len_utf8()..]
+            .chars()
+            .take_while(|c| c.is_ascii_digit() || *c == '.')
+            .collect();
+        if !before.is_empty() && !after.is_empty() {
+            out.push((
+                format!("{before}±{after}"),
+                decimals(&before),
+                decimals(&after),
+            ));
+        }
+    }
+    out
+}
+
+#[test]
+fn one_sign_convention_microseconds_and_one_precision_per_number() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut r = synthetic();
+    // A 0 kg payload row: the payload effect is then measured on the same motions.
+    let mut unloaded = r.payload[0].clone();
+    unloaded.kg = 0.0;
+    unloaded.pos = st(0.07, 0.01);
+    r.payload.insert(0, unloaded);
+    write_report(dir.path(), &r, None).unwrap();
+    let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
+    // The convention is stated, and both directions carry their sign: position mode (2.2×
+    // the baseline's error) is worse, FIN-DWH (0.4×) better.
+    assert!(md.contains("positive = better than the baseline"), "{md}");
+    assert!(md.contains("| Position mode | 0.1518±0.0132 (-120%) |"), "{md}");
+    assert!(md.contains("| FIN-DWH | 0.0276±0.0024 (+60%) |"), "{md}");
+    // FIN-DWH (0.4) over DWH (0.6): an improvement of +33%, the paper's 0.036 over 0.040 +10%.
+    assert!(
+        md.contains("improves the joint position error over DWH alone by +33% (paper: +10%)"),
+        "{md}"
+    );
+    // Relative differences that are not improvements are words, not signs.
+    assert!(
+        md.contains("extra time 0.75 vs 0.75 (level with the paper, inside the ±30% band)"),
+        "{md}"
+    );
+    // 1.1 kg: 0.07 + 0.033 = 0.103 rad over the same motions' 0.07 rad, +47%.
+    assert!(
+        md.contains(
+            "A 1.1 kg payload raises the baseline's joint position error by 47% over the same 20 \
+             motions without payload (paper: 57%, its Table III over its Table I)."
+        ),
+        "{md}"
+    );
+    // Runtimes in whole microseconds (FC: 0.01 ± 0.001 s), in the table and the discussion.
+    assert!(md.contains("| Method | Runtime, µs (this machine) | Paper, µs"), "{md}");
+    assert!(md.contains("| FC | 10000±1000 | 31000 | 0 |"), "{md}");
+    assert!(md.contains("FC 10000±1000 µs (paper 31000 µs)"), "{md}");
+    // The same decimals on both sides of every ±.
+    let pairs = pm_decimals(&md);
+    assert!(pairs.len() > 50, "{pairs:?}");
+    for (text, mean_dp, ci_dp) in pairs {
+        assert_eq!(mean_dp, ci_dp, "`{text}` mixes precisions");
+    }
+
+    // Without a 0 kg row the reference is Table I's baseline (0.069 rad): +49%.
+    let dir = tempfile::tempdir().unwrap();
+    write_report(dir.path(), &synthetic(), None).unwrap();
+    let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
+    assert!(
+        md.contains("by 49% over Table I's baseline (100 motions without payload)"),
+        "{md}"
+    );
 }
 
 #[test]
@@ -340,8 +426,11 @@ fn discussion_explains_a_swapped_ranking_and_judges_extra_time_by_its_own_band()
         "{md}"
     );
     assert!(
-        md.contains("extra time 0.960 vs 0.750 (+28%, inside the ±30% band)"),
+        md.contains("extra time 0.96 vs 0.75 (28% above the paper, inside the ±30% band)"),
         "{md}"
     );
-    assert!(md.contains("(+0%, inside the ±25% band)"), "{md}");
+    assert!(
+        md.contains("(level with the paper, inside the ±25% band)"),
+        "{md}"
+    );
 }

@@ -3,7 +3,8 @@
 use crate::atomic::{write_atomic, write_atomic_with};
 use crate::error::RecordError;
 use crate::fsd::{channel, part, CHANNELS, PARTS};
-use crate::recording::Dataset;
+use crate::recording::{Dataset, Recording};
+use std::io::Write;
 use std::path::Path;
 
 impl Dataset {
@@ -28,34 +29,47 @@ impl Dataset {
             Ok(())
         })?;
         write_atomic_with(&dir.join("samples.csv"), |w| {
-            write!(w, "record,sample,time")?;
-            for j in &self.meta.joints {
+            write_samples(w, &self.meta.joints, self.meta.dt, &self.records)
+        })
+    }
+}
+
+/// Writes `records` as the sample table of [`Dataset::export_csv`]: a header `record,sample,
+/// time` then `{desired,command,achieved}_{pos,vel,acc}_{joint}` for every joint, and one row
+/// per achieved sample (time in s from the recording's start; desired and command cells are
+/// empty past the desired end). `foresight simulate` writes its output in this layout too.
+pub fn write_samples(
+    w: &mut dyn Write,
+    joints: &[String],
+    dt: f64,
+    records: &[Recording],
+) -> std::io::Result<()> {
+    write!(w, "record,sample,time")?;
+    for j in joints {
+        for p in PARTS {
+            for c in CHANNELS {
+                write!(w, ",{p}_{c}_{j}")?;
+            }
+        }
+    }
+    writeln!(w)?;
+    for (i, r) in records.iter().enumerate() {
+        for s in 0..r.achieved.len() {
+            write!(w, "{i},{s},{}", s as f64 * dt)?;
+            for j in 0..joints.len() {
                 for p in PARTS {
+                    let t = part(r, p);
                     for c in CHANNELS {
-                        write!(w, ",{p}_{c}_{j}")?;
+                        if s < t.len() {
+                            write!(w, ",{}", channel(t, c)[(s, j)])?;
+                        } else {
+                            write!(w, ",")?;
+                        }
                     }
                 }
             }
             writeln!(w)?;
-            for (i, r) in self.records.iter().enumerate() {
-                for s in 0..r.achieved.len() {
-                    write!(w, "{i},{s},{}", s as f64 * self.meta.dt)?;
-                    for j in 0..self.meta.joints.len() {
-                        for p in PARTS {
-                            let t = part(r, p);
-                            for c in CHANNELS {
-                                if s < t.len() {
-                                    write!(w, ",{}", channel(t, c)[(s, j)])?;
-                                } else {
-                                    write!(w, ",")?;
-                                }
-                            }
-                        }
-                    }
-                    writeln!(w)?;
-                }
-            }
-            Ok(())
-        })
+        }
     }
+    Ok(())
 }

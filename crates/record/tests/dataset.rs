@@ -1,6 +1,9 @@
 //! Dataset files: round trip, refusal of corrupt or foreign files with typed errors, the rules
 //! checked on load, the CSV export, and a mutation fuzz loop over the parser.
 
+#[path = "../../../tests/fuzz/mod.rs"]
+mod fuzz;
+
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -182,38 +185,42 @@ fn overflowing_sample_counts_are_an_error_not_a_panic() {
     assert!(matches!(err, RecordError::Format { .. }), "{err}");
 }
 
+/// Keys and values of the dataset metadata that mutations splice in.
+const TOKENS: [&str; 10] = [
+    "foresight-dataset",
+    "joints",
+    "limits",
+    "dt",
+    "desired.len",
+    "achieved.pos",
+    "U64",
+    "F64",
+    "null",
+    "j0",
+];
+
 #[test]
 fn mutated_files_never_panic() {
-    // A mutation fuzz loop (flip, overwrite and truncate); the long run is in BENCHMARKS.md.
+    // The shared mutation fuzz loop (bytes anywhere, text in the JSON header); the long run is
+    // in BENCHMARKS.md ("Fuzzing").
     let bytes = dataset().to_bytes().unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let cases = std::env::var("FORESIGHT_FUZZ_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(3000usize);
-    let mut accepted = 0;
-    for _ in 0..cases {
-        let mut b = bytes.clone();
-        match rng.random_range(0..3) {
-            0 => {
-                let n = rng.random_range(1..8);
-                for _ in 0..n {
-                    let i = rng.random_range(0..b.len());
-                    b[i] ^= 1 << rng.random_range(0..8);
-                }
+    let s = fuzz::run(
+        "dataset",
+        3000,
+        bytes.as_slice(),
+        |rng, b| fuzz::mutate_safetensors(rng, b, &TOKENS),
+        |b: &Vec<u8>| match Dataset::from_bytes(b, Path::new("fuzz.fsd")) {
+            Ok(d) => {
+                d.validate().expect("a loaded dataset is valid");
+                true
             }
-            1 => {
-                let i = rng.random_range(0..b.len().min(600));
-                b[i] = rng.random();
+            Err(e) => {
+                assert!(e.to_string().contains("fuzz.fsd"), "{e}");
+                false
             }
-            _ => b.truncate(rng.random_range(0..b.len())),
-        }
-        if let Ok(d) = Dataset::from_bytes(&b, Path::new("fuzz.fsd")) {
-            d.validate().expect("a loaded dataset is valid");
-            accepted += 1;
-        }
-    }
-    assert!(accepted < cases, "every mutation was accepted");
+        },
+    );
+    fuzz::assert_clean(&s);
 }
 
 #[test]

@@ -1,5 +1,7 @@
-//! Per-thread scratch space of the algorithms. Everything is allocated once in [`Data::new`];
-//! the algorithms only overwrite it, so the hot loop never allocates.
+//! Per-thread scratch space of the algorithms. Everything of size O(n) is allocated once in
+//! [`Data::new`]; the algorithms only overwrite it, so the hot loop never allocates. The one
+//! O(n²) part, the mass matrix, is allocated by the first [`crate::crba`] call instead, so that
+//! a `Data` for a long chain stays small unless M is asked for (10,000 joints: 800 MB).
 
 use crate::inertia::Inertia;
 use crate::model::{FrameId, Model};
@@ -23,6 +25,7 @@ pub struct Data {
     pub(crate) tau: Vec<f64>,
     /// Joint accelerations (rad/s²) of aba.
     pub(crate) ddq: Vec<f64>,
+    /// n × n after the first crba call, 0 × 0 before.
     pub(crate) mass: DMatrix<f64>,
     pub(crate) jacobian: Matrix6xX<f64>,
     /// Composite rigid-body inertias (crba).
@@ -47,7 +50,7 @@ impl Data {
             force: vec![Force::zero(); n],
             tau: vec![0.0; n],
             ddq: vec![0.0; n],
-            mass: DMatrix::zeros(n, n),
+            mass: DMatrix::zeros(0, 0),
             jacobian: Matrix6xX::zeros(n),
             composite: vec![Inertia::zero(); n],
             art_inertia: vec![Matrix6::zeros(); n],

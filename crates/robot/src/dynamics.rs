@@ -75,10 +75,14 @@ fn newton_euler(m: &Model, d: &mut Data, q: &[f64], v: Option<&[f64]>, a: Option
     }
 }
 
-/// Joint-space mass matrix M(q) (kg m²), full and symmetric.
+/// Joint-space mass matrix M(q) (kg m²), full and symmetric. The first call on a [`Data`]
+/// allocates the n × n matrix; later calls do not allocate.
 pub fn crba<'a>(m: &Model, d: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>, RobotError> {
     check(m, "q", q)?;
     let n = m.nq();
+    if d.mass.nrows() != n {
+        d.mass = DMatrix::zeros(n, n);
+    }
     joint_poses(m, d, q);
     d.composite.copy_from_slice(&m.inertias);
     for i in (1..n).rev() {

@@ -77,4 +77,43 @@ pub enum RobotError {
     },
     #[error("body index {index} is out of range: the model has {nq} bodies")]
     BodyIndex { index: usize, nq: usize },
+    #[error("the links form a closed loop through `{link}`: a robot description must be a tree")]
+    Loop { link: String },
+    #[error("{field} limit of joint `{joint}` is {value}; it must not be negative")]
+    NegativeLimit {
+        joint: String,
+        field: &'static str,
+        value: f64,
+    },
+    #[error("{field} of {owner} is {value:e} {unit}, outside the physical range ±{max:e} {unit}")]
+    OutOfRange {
+        owner: String,
+        field: &'static str,
+        value: f64,
+        max: f64,
+        unit: &'static str,
+    },
+    #[error("{origin} nests XML elements more than {limit} deep (line {line}); a URDF needs fewer than 10 levels")]
+    TooDeep {
+        origin: String,
+        limit: usize,
+        line: usize,
+    },
+    #[error("{} is larger than {limit} bytes, the most a URDF may have", path.display())]
+    TooLarge { path: PathBuf, limit: u64 },
+    #[error("no built-in robot `{name}`; the built-in robots are {known}")]
+    UnknownBuiltIn { name: String, known: String },
+    #[error("{what} is {value}; {rule}")]
+    InvalidOption {
+        what: &'static str,
+        value: f64,
+        rule: &'static str,
+    },
+    #[error("inverse kinematics did not converge ({attempts} starts, {iterations} steps): the end effector came no closer than {position_error:.3e} m and {orientation_error:.3e} rad to the target (out of reach, or beyond the joint limits?)")]
+    IkNotConverged {
+        attempts: usize,
+        iterations: usize,
+        position_error: f64,
+        orientation_error: f64,
+    },
 }

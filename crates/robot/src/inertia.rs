@@ -21,8 +21,15 @@ pub struct Inertia {
 /// A load held at the end effector: its inertia expressed in the end-effector frame.
 pub type Payload = Inertia;
 
-/// Relative slack of the physical-validity checks (symmetry, triangle inequality).
+/// Relative slack of the strict checks (symmetry, triangle inequality, sign of a moment),
+/// relative to the largest entry of the tensor: rounding only.
 const TOLERANCE: f64 = 1e-9;
+
+/// How far below zero a principal moment may lie, relative to the largest entry of the tensor,
+/// and the tensor still count as positive semi-definite. URDFs print tensors with 5 to 8
+/// significant digits, so a singular tensor (a thin rod, a placeholder) comes out of a file up
+/// to about 1e-7 of its size below zero; a real error in sign is far larger.
+const PSD_TOLERANCE: f64 = 1e-6;
 
 impl Inertia {
     /// A body with no mass.
@@ -47,6 +54,21 @@ impl Inertia {
     /// symmetric, positive semi-definite and obeys the triangle inequality of principal moments.
     /// `owner` names the link or body in the error.
     pub fn validate(&self, owner: &str) -> Result<(), RobotError> {
+        match self.plausibility(owner)? {
+            None => Ok(()),
+            Some(reason) => Err(RobotError::Inertia {
+                owner: owner.to_string(),
+                reason,
+            }),
+        }
+    }
+
+    /// The lenient check of a description's link, as Pinocchio loads it: errors for numbers that
+    /// are not finite, a negative mass, an asymmetric tensor or one that is not positive
+    /// semi-definite within [`PSD_TOLERANCE`]; `Ok(Some(reason))` for a tensor that passes but
+    /// no rigid body could have (a moment slightly below zero, or the triangle inequality
+    /// broken); `Ok(None)` for a physically valid one.
+    pub(crate) fn plausibility(&self, owner: &str) -> Result<Option<String>, RobotError> {
         let non_finite = |field, value: f64| RobotError::NonFinite {
             owner: owner.to_string(),
             field,
@@ -77,26 +99,33 @@ impl Inertia {
         }
         let mut moments = SymmetricEigen::new(self.inertia).eigenvalues;
         moments.as_mut_slice().sort_by(f64::total_cmp);
-        if moments[0] < -TOLERANCE * scale {
+        if moments[0] < -PSD_TOLERANCE * scale {
             return Err(invalid(format!(
                 "principal moment {:e} kg m² is negative (not positive semi-definite)",
                 moments[0]
             )));
         }
+        if moments[0] < -TOLERANCE * scale {
+            return Ok(Some(format!(
+                "principal moment {:e} kg m² is slightly negative",
+                moments[0]
+            )));
+        }
         if moments[0] + moments[1] < moments[2] * (1.0 - TOLERANCE) - TOLERANCE * scale {
-            return Err(invalid(format!(
+            return Ok(Some(format!(
                 "principal moments {:e}, {:e}, {:e} kg m² break the triangle inequality",
                 moments[0], moments[1], moments[2]
             )));
         }
-        Ok(())
+        Ok(None)
     }
 
-    /// Checks a body moved by a joint about the unit `axis` through the frame origin: valid,
-    /// positive mass, and a positive moment of inertia about the axis, so that neither M(q)
-    /// nor ABA can be singular whatever the configuration.
+    /// Checks a body moved by a joint about the unit `axis` through the frame origin: the
+    /// lenient check of [`Inertia::plausibility`], a positive mass, and a positive moment of
+    /// inertia about the axis, so that neither M(q) nor ABA can be singular whatever the
+    /// configuration.
     pub(crate) fn validate_body(&self, owner: &str, axis: &Vector3<f64>) -> Result<(), RobotError> {
-        self.validate(owner)?;
+        self.plausibility(owner)?;
         if self.mass <= 0.0 {
             return Err(RobotError::Mass {
                 owner: owner.to_string(),

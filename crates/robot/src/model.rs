@@ -8,6 +8,7 @@
 use crate::error::RobotError;
 use crate::inertia::{Inertia, Payload};
 use crate::spatial::Pose;
+use crate::warning::LoadWarning;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -87,6 +88,8 @@ pub struct Model {
     pub(crate) ee: FrameId,
     pub(crate) gravity: Vector3<f64>,
     pub(crate) payload: Option<Payload>,
+    /// What the description did that loaded but deserves a look.
+    pub(crate) warnings: Vec<LoadWarning>,
 }
 
 /// How errors name the body moved by `joint`.
@@ -125,6 +128,12 @@ impl Model {
         self.gravity = g;
     }
 
+    /// What loading the description found worth a warning (e.g. a vendor's placeholder
+    /// inertia), in the order found; empty for a clean description.
+    pub fn warnings(&self) -> &[LoadWarning] {
+        &self.warnings
+    }
+
     /// The load at the end-effector frame, if any.
     pub fn payload(&self) -> Option<&Payload> {
         self.payload.as_ref()
@@ -152,7 +161,9 @@ impl Model {
                 nq: self.nq(),
             });
         }
-        b.validate_body(&body_owner(&self.joint_names[i]), &self.axes[i])?;
+        let owner = body_owner(&self.joint_names[i]);
+        b.validate(&owner)?;
+        b.validate_body(&owner, &self.axes[i])?;
         self.bodies[i] = b;
         self.refresh(i);
         Ok(())

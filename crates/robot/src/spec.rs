@@ -1,8 +1,9 @@
 //! Foresight's own robot description: a URDF-like list of links and joints, read from TOML.
 //!
-//! The built-in Baxter arm is stored in this format (`models/baxter_left.toml`), and the URDF
-//! loader translates a URDF into it, so one builder makes every [`crate::Model`].
-//! Units: m, rad, kg, kg m², rad/s, N m. `rpy` is URDF's fixed-axis roll-pitch-yaw.
+//! The built-in arms are stored in this format (`models/baxter_left.toml`,
+//! `models/sawyer_right.toml`), and the URDF loader translates a URDF into it, so one builder
+//! makes every [`crate::Model`].
+//! Units: m, rad, kg, kg m², rad/s, N m, rad/s². `rpy` is URDF's fixed-axis roll-pitch-yaw.
 
 use serde::{Deserialize, Serialize};
 
@@ -76,7 +77,7 @@ pub struct JointSpec {
     pub limit: Option<LimitSpec>,
 }
 
-/// rad, rad, rad/s, N m. A continuous joint ignores `lower` and `upper`.
+/// rad, rad, rad/s, N m, rad/s². A continuous joint ignores `lower` and `upper`.
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LimitSpec {
@@ -88,6 +89,9 @@ pub struct LimitSpec {
     pub velocity: f64,
     #[serde(default)]
     pub effort: f64,
+    /// Where the robot's documentation gives one (URDF only from version 1.2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration: Option<f64>,
 }
 
 fn default_axis() -> [f64; 3] {

@@ -1,8 +1,10 @@
 //! URDF → [`RobotSpec`]. Only what the dynamics needs is kept: link inertials, joint types,
-//! origins, axes and limits. Visuals, collisions, Gazebo tags (`<gravity>`, damping) and
-//! transmissions are ignored, as Pinocchio ignores them.
+//! origins, axes and limits (acceleration too, from URDF 1.2). Visuals, collisions, Gazebo tags
+//! (`<gravity>`, damping) and transmissions are ignored, as Pinocchio ignores them. The text
+//! is checked for its nesting depth first (see [`crate::nesting`]), then parsed by urdf-rs.
 
 use crate::error::RobotError;
+use crate::nesting::{too_deep, MAX_DEPTH};
 use crate::spec::{InertialSpec, JointKind, JointSpec, LimitSpec, LinkSpec, RobotSpec};
 
 /// Parses URDF text; `origin` names the source (a path or `<string>`) in errors.
@@ -12,6 +14,13 @@ pub(crate) fn spec_from_urdf(
     base: &str,
     tip: &str,
 ) -> Result<RobotSpec, RobotError> {
+    if let Some(line) = too_deep(xml, MAX_DEPTH) {
+        return Err(RobotError::TooDeep {
+            origin: origin.to_string(),
+            limit: MAX_DEPTH,
+            line,
+        });
+    }
     let robot = urdf_rs::read_from_string(xml).map_err(|e| RobotError::Urdf {
         origin: origin.to_string(),
         message: e.to_string(),
@@ -57,6 +66,8 @@ pub(crate) fn spec_from_urdf(
                 upper: j.limit.upper,
                 velocity: j.limit.velocity,
                 effort: j.limit.effort,
+                // urdf-rs gives +∞ where the file has none (always before URDF 1.2).
+                acceleration: Some(j.limit.acceleration).filter(|a| a.is_finite()),
             }),
         })
         .collect();

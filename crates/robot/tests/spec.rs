@@ -1,19 +1,25 @@
-//! Foresight's own TOML robot format: the built-in file round-trips, and bad files are
+//! Foresight's own TOML robot format: the built-in files round-trip, and bad files are
 //! rejected with the source named.
 
 use robot::{Model, RobotError, RobotSpec};
 
-const BUILT_IN: &str = include_str!("../models/baxter_left.toml");
+const BAXTER: &str = include_str!("../models/baxter_left.toml");
+const SAWYER: &str = include_str!("../models/sawyer_right.toml");
 
 #[test]
-fn built_in_file_round_trips_through_toml() {
-    let spec = RobotSpec::from_toml_str(BUILT_IN, "built-in").unwrap();
-    let again = toml::to_string(&spec).unwrap();
-    let model = Model::from_spec(&RobotSpec::from_toml_str(&again, "again").unwrap()).unwrap();
-    let built_in = Model::baxter_left();
-    assert_eq!(model.joint_names(), built_in.joint_names());
-    for i in 0..model.nq() {
-        assert_eq!(model.body(i), built_in.body(i));
+fn built_in_files_round_trip_through_toml() {
+    for (text, built_in) in [
+        (BAXTER, Model::baxter_left()),
+        (SAWYER, Model::sawyer_right()),
+    ] {
+        let spec = RobotSpec::from_toml_str(text, "built-in").unwrap();
+        let again = toml::to_string(&spec).unwrap();
+        let model = Model::from_spec(&RobotSpec::from_toml_str(&again, "again").unwrap()).unwrap();
+        assert_eq!(model.joint_names(), built_in.joint_names());
+        assert_eq!(model.limits(), built_in.limits());
+        for i in 0..model.nq() {
+            assert_eq!(model.body(i), built_in.body(i));
+        }
     }
 }
 
@@ -24,7 +30,10 @@ fn malformed_or_unknown_fields_name_the_source() {
         matches!(&e, RobotError::Spec { origin, .. } if origin == "arm.toml"),
         "{e}"
     );
-    let typo = BUILT_IN.replacen("inertial = {", "inertia_l = {", 1);
+    let typo = BAXTER.replacen("inertial = {", "inertia_l = {", 1);
     let e = RobotSpec::from_toml_str(&typo, "typo.toml").unwrap_err();
     assert!(e.to_string().contains("inertia_l"), "{e}");
+    let typo = SAWYER.replacen("acceleration = 10.0", "accel = 10.0", 1);
+    let e = RobotSpec::from_toml_str(&typo, "typo.toml").unwrap_err();
+    assert!(e.to_string().contains("accel"), "{e}");
 }

@@ -4,7 +4,7 @@
 mod common;
 
 use common::{assert_close, baxter_urdf};
-use robot::{aba, crba, fk, Data, Model, RobotError};
+use robot::{aba, crba, fk, Data, LoadWarning, Model, RobotError};
 
 #[test]
 fn baxter_urdf_equals_built_in() {
@@ -187,17 +187,90 @@ fn zero_and_negative_mass() {
 }
 
 #[test]
-fn inertia_not_positive_or_not_physical() {
+fn inertia_not_positive_semi_definite_is_refused() {
     let negative = GOOD_INERTIAL.replace(r#"izz="0.001""#, r#"izz="-0.001""#);
     let e = err(&two_link("revolute", &negative), "base", "tool");
     assert!(
-        matches!(&e, RobotError::Inertia { owner, .. } if owner.contains("l2")),
+        matches!(&e, RobotError::Inertia { owner, reason } if owner.contains("l2") && reason.contains("not positive semi-definite")),
         "{e}"
     );
+    // Just beyond the tolerance (1e-6 of the largest entry, 0.002 kg m²).
+    let slightly = GOOD_INERTIAL.replace(r#"izz="0.001""#, r#"izz="-3e-9""#);
+    let e = err(&two_link("revolute", &slightly), "base", "tool");
+    assert!(matches!(&e, RobotError::Inertia { .. }), "{e}");
+    // Not symmetric cannot be written in URDF, but can be built in code.
+    let mut body = Model::from_urdf_str(&two_link("revolute", GOOD_INERTIAL), "base", "tool")
+        .unwrap()
+        .body(1)
+        .to_owned();
+    body.inertia[(0, 1)] += 1e-4;
+    let e = body.validate("test body").unwrap_err();
+    assert!(e.to_string().contains("not symmetric"), "{e}");
+}
+
+/// Positive semi-definite tensors that no rigid body could have load as Pinocchio loads them,
+/// with a warning naming the link and the body it joins.
+#[test]
+fn implausible_semi_definite_inertia_loads_with_a_warning() {
+    let clean = Model::from_urdf_str(&two_link("revolute", GOOD_INERTIAL), "base", "tool").unwrap();
+    assert!(clean.warnings().is_empty());
     // Positive moments that break the triangle inequality (0.002 + 0.002 < 0.01).
     let lopsided = GOOD_INERTIAL.replace(r#"izz="0.001""#, r#"izz="0.01""#);
-    let e = err(&two_link("revolute", &lopsided), "base", "tool");
-    assert!(e.to_string().contains("triangle"), "{e}");
+    // A moment below zero by about what rounding to 7 digits gives (1e-7 of 0.002 kg m²).
+    let rounded = GOOD_INERTIAL.replace(r#"izz="0.001""#, r#"izz="-2e-10""#);
+    for (inertial, reason) in [(lopsided, "triangle"), (rounded, "slightly negative")] {
+        let m = Model::from_urdf_str(&two_link("revolute", &inertial), "base", "tool").unwrap();
+        match m.warnings() {
+            [LoadWarning::ImplausibleInertia {
+                link,
+                joint,
+                reason: why,
+            }] => {
+                assert_eq!((link.as_str(), joint.as_str()), ("l2", "j2"));
+                assert!(why.contains(reason), "{why}");
+            }
+            other => panic!("{other:?}"),
+        }
+        let text = m.warnings()[0].to_string();
+        assert!(
+            text.contains("link `l2`") && text.contains("`j2`"),
+            "{text}"
+        );
+    }
+    // A vendor's placeholder (mass 1e-8, all six entries 1e-8) on a fixed child of l2.
+    let xml = two_link("revolute", GOOD_INERTIAL).replace(
+        "</robot>",
+        r#"<link name="dummy"><inertial><origin xyz="1e-8 1e-8 1e-8"/><mass value="1e-8"/>
+             <inertia ixx="1e-8" ixy="1e-8" ixz="1e-8" iyy="1e-8" iyz="1e-8" izz="1e-8"/></inertial></link>
+           <joint name="to_dummy" type="fixed"><parent link="l2"/><child link="dummy"/></joint></robot>"#,
+    );
+    let m = Model::from_urdf_str(&xml, "base", "tool").unwrap();
+    assert!(
+        matches!(m.warnings(), [LoadWarning::ImplausibleInertia { link, .. }] if link == "dummy"),
+        "{:?}",
+        m.warnings()
+    );
+    assert_close("mass", &[m.body(1).mass], &[0.5 + 1e-8], 1e-15);
+}
+
+/// URDF 1.2 may give an acceleration limit; earlier versions cannot.
+#[test]
+fn acceleration_limit_from_urdf_1_2() {
+    let xml = two_link("revolute", GOOD_INERTIAL);
+    let m = Model::from_urdf_str(&xml, "base", "tool").unwrap();
+    assert!(m.limits().iter().all(|l| l.acceleration.is_none()));
+    let v12 = xml.replace(
+        r#"<robot name="two">"#,
+        r#"<robot name="two" version="1.2">"#,
+    );
+    let v12 = v12.replacen(
+        r#"velocity="2"/>"#,
+        r#"velocity="2" acceleration="7.5"/>"#,
+        1,
+    );
+    let m = Model::from_urdf_str(&v12, "base", "tool").unwrap();
+    assert_eq!(m.limits()[0].acceleration, Some(7.5));
+    assert_eq!(m.limits()[1].acceleration, None);
 }
 
 #[test]

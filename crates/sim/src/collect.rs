@@ -6,12 +6,12 @@
 
 use crate::controller::Mode;
 use crate::error::SimError;
-use crate::execute::{ExecuteOptions, Simulator};
+use crate::execute::{ExecuteOptions, Execution, Simulator};
 use crate::profile::Profile;
 use rayon::prelude::*;
 use record::{Dataset, DatasetMeta, Recording, DATASET_VERSION};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use traj::{GenConfig, Trajectory};
+use traj::Trajectory;
 
 /// Something to execute: a desired trajectory and the maximum speed it was made for.
 pub trait Job: Sync {
@@ -58,22 +58,29 @@ pub fn collect<J: Job>(
     seed: u64,
     progress: impl Fn(usize) + Sync,
 ) -> Result<Vec<Recording>, SimError> {
+    let (run, options) = ((mode, payload_kg, seed), ExecuteOptions::default());
+    run_all(profile, jobs, run, options, |e| e.recording, progress)
+}
+
+/// Run every job (desired = command) with `options`, in parallel, keeping `keep` of each
+/// execution in input order (so a full-rate trace can be thinned before the next job runs).
+fn run_all<J: Job, T: Send>(
+    profile: &Profile,
+    jobs: &[J],
+    (mode, payload_kg, seed): (Mode, f64, u64),
+    options: ExecuteOptions,
+    keep: impl Fn(Execution) -> T + Sync,
+    progress: impl Fn(usize) + Sync,
+) -> Result<Vec<T>, SimError> {
     let sim = Simulator::new(profile, payload_kg)?;
     let done = AtomicUsize::new(0);
     jobs.par_iter()
         .enumerate()
         .map(|(i, job)| {
             let tr = job.trajectory();
-            let out = sim.run(
-                mode,
-                tr,
-                tr,
-                job.speed(),
-                job_seed(seed, i),
-                ExecuteOptions::default(),
-            );
+            let out = sim.run(mode, tr, tr, job.speed(), job_seed(seed, i), options);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-            out.map(|e| e.recording)
+            out.map(&keep)
         })
         .collect()
 }
@@ -90,14 +97,72 @@ pub fn dataset(
     payload_kg: f64,
     progress: impl Fn(usize, usize) + Sync,
 ) -> Result<Dataset, SimError> {
+    let run = (mode, payload_kg, seed);
+    Ok(dataset_with(profile, minutes, run, None, progress)?.0)
+}
+
+/// [`dataset`], and for every recording the sensor trace a real arm's log would hold: the
+/// sensor positions and velocity estimates (noise and quantisation included) from t = 0 to
+/// the recording's end, every `every`-th control-rate sample (a period of
+/// `every / control_hz` s; acc: spline derivative of the full-rate velocity, thinned).
+pub fn dataset_with_sensor(
+    profile: &Profile,
+    minutes: f64,
+    seed: u64,
+    mode: Mode,
+    payload_kg: f64,
+    every: usize,
+    progress: impl Fn(usize, usize) + Sync,
+) -> Result<(Dataset, Vec<Trajectory>), SimError> {
+    if every == 0 {
+        return Err(SimError::OutOfRange {
+            what: "sensor trace thinning (samples)",
+            value: 0.0,
+            lower: 1.0,
+            upper: f64::INFINITY,
+        });
+    }
+    let run = (mode, payload_kg, seed);
+    dataset_with(profile, minutes, run, Some(every), progress)
+}
+
+/// Every `every`-th row of `tr`.
+fn thin(tr: &Trajectory, every: usize) -> Trajectory {
+    let rows: Vec<usize> = (0..tr.len()).step_by(every).collect();
+    Trajectory {
+        dt: tr.dt * every as f64,
+        joints: tr.joints.clone(),
+        pos: tr.pos.select_rows(&rows),
+        vel: tr.vel.select_rows(&rows),
+        acc: tr.acc.select_rows(&rows),
+    }
+}
+
+/// The dataset, and with `every` the thinned sensor trace of each recording.
+fn dataset_with(
+    profile: &Profile,
+    minutes: f64,
+    (mode, payload_kg, seed): (Mode, f64, u64),
+    every: Option<usize>,
+    progress: impl Fn(usize, usize) + Sync,
+) -> Result<(Dataset, Vec<Trajectory>), SimError> {
     let model = profile.model()?;
-    let motions = traj::training_set(&model, &GenConfig::default(), minutes, seed)?;
+    let motions = traj::training_set(&model, &profile.gen_config(), minutes, seed)?;
     let total = motions.len();
-    let records = collect(profile, &motions, mode, payload_kg, seed, |done| {
+    let options = ExecuteOptions {
+        full_rate: every.is_some(),
+    };
+    let keep = |e: Execution| {
+        let trace = e.full_rate.as_ref().zip(every).map(|(f, n)| thin(f, n));
+        (e.recording, trace)
+    };
+    let run = (mode, payload_kg, seed);
+    let runs = run_all(profile, &motions, run, options, keep, |done| {
         progress(done, total)
     })?;
+    let (records, traces): (Vec<Recording>, Vec<Option<Trajectory>>) = runs.into_iter().unzip();
     let first = &motions[0].traj;
-    Ok(Dataset {
+    let data = Dataset {
         meta: DatasetMeta {
             version: DATASET_VERSION,
             robot: model.name().to_string(),
@@ -109,5 +174,6 @@ pub fn dataset(
             mode: mode.name().to_string(),
         },
         records,
-    })
+    };
+    Ok((data, traces.into_iter().flatten().collect()))
 }

@@ -20,7 +20,8 @@ use crate::settle::{Settle, Verdict};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use record::Recording;
 use robot::{Model, Payload};
-use traj::jtas::{Channels, Interpolator};
+use traj::jtas::Channels;
+use traj::Server;
 use traj::Trajectory;
 
 /// Extra outputs of a run.
@@ -177,7 +178,7 @@ impl Simulator {
         let mut ctrl = Controller::new(&self.internal, p, mode);
         let mut sensor = Sensor::new(&p.sensor, n, dtc, seed);
         let first: Vec<f64> = command.pos.row(0).iter().copied().collect();
-        let interp = Interpolator::new(command, channels, &first)?;
+        let interp = Server::new(p.interpolation, command, channels, &first)?;
         let (mut cp, mut cv, mut ca) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         interp.sample(0.0, &mut cp, &mut cv, &mut ca)?;
         self.start_at_rest(&mut plant, &mut ctrl, &cp)?;

@@ -1,10 +1,13 @@
 //! Plant profiles: every free number of the simulated arm in one TOML file.
 //!
 //! The rigid part of the arm (kinematics, link masses and inertias, joint limits) comes from
-//! the robot model named by `robot`. Everything the URDF does not say (series-elastic springs,
+//! the robot named by `robot`: a built-in model (`robot = "baxter_left"`, `"sawyer_right"`) or a
+//! URDF chain (`robot = { urdf = "arm.urdf", base = "base", tip = "tool" }`, a relative path
+//! being relative to the profile file). Everything the URDF does not say (series-elastic springs,
 //! motor inertia, friction, the passive gravity spring, controller gains, the internal model's
-//! mismatch, torque-loop bandwidth, latency, sensor resolution and noise, the payload's shape
-//! and the settle criterion) lives in a profile. The built-in Baxter profile is
+//! mismatch, torque-loop bandwidth, latency, sensor resolution and noise, the payload's shape,
+//! the settle criterion, the trajectory server's interpolation and the workspace of the
+//! training motions) lives in a profile. The built-in Baxter profile is
 //! `profiles/baxter.toml`, compiled in with `include_str!`; a user file with the same keys can
 //! replace it. Unknown keys, missing keys and physically invalid values are typed errors.
 //!
@@ -14,10 +17,39 @@ use crate::error::SimError;
 use crate::settle::SettleCriterion;
 use robot::Model;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use traj::{GenConfig, Interpolation, Workspace};
 
 /// The built-in Baxter left-arm profile (TOML source).
 pub const BAXTER_TOML: &str = include_str!("../profiles/baxter.toml");
+/// The built-in Sawyer right-arm profile (TOML source).
+pub const SAWYER_TOML: &str = include_str!("../profiles/sawyer.toml");
+
+/// The robot a profile applies to.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum RobotRef {
+    /// A built-in model: `baxter_left` or `sawyer_right`.
+    BuiltIn(String),
+    /// The chain `base` → `tip` of a URDF file (relative to the profile file's folder).
+    Urdf {
+        /// The URDF file.
+        urdf: PathBuf,
+        /// Base link of the chain.
+        base: String,
+        /// Tip link (the end effector) of the chain.
+        tip: String,
+    },
+}
+
+/// How the training motions are drawn for this arm.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Motions {
+    /// Where the end effector may go (m, base frame); absent: joint limits only.
+    #[serde(default)]
+    pub workspace: Option<Workspace>,
+}
 
 /// All free parameters of the plant. See `profiles/baxter.toml` for the meaning and source of
 /// every value.
@@ -26,15 +58,25 @@ pub const BAXTER_TOML: &str = include_str!("../profiles/baxter.toml");
 pub struct Profile {
     /// Profile name, recorded in datasets.
     pub name: String,
-    /// Built-in robot model the profile applies to (`baxter_left`).
-    pub robot: String,
+    /// The robot: a built-in model or a URDF chain.
+    pub robot: RobotRef,
+    /// The trajectory server's interpolation: `bezier` (Baxter) or `minjerk` (Sawyer).
+    #[serde(default = "bezier")]
+    pub interpolation: Interpolation,
+    /// How training and evaluation motions are drawn.
+    #[serde(default)]
+    pub motions: Motions,
+    /// Folder that a relative `robot.urdf` is resolved against (the profile file's).
+    #[serde(skip)]
+    pub dir: Option<PathBuf>,
     /// Integration, control, trajectory-server and recording rates.
     pub rates: Rates,
     /// Series-elastic actuators, one entry per joint.
     pub actuator: Actuator,
     /// Friction on the link side of the spring, one entry per joint.
     pub link_friction: LinkFriction,
-    /// The passive gravity-balancing spring.
+    /// The passive gravity-balancing spring (absent: none).
+    #[serde(default)]
     pub gravity_spring: GravitySpring,
     /// The inner joint controller.
     pub controller: Controller,
@@ -93,9 +135,13 @@ pub struct LinkFriction {
     pub smoothing: f64,
 }
 
+fn bezier() -> Interpolation {
+    Interpolation::Bezier
+}
+
 /// Ideal zero-free-length spring balancer on one joint: potential `torque · sin(q + phase)`,
 /// so it applies `−torque · cos(q + phase)` to the link (N m).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GravitySpring {
     /// Index of the joint carrying the spring (s1 = 1).
@@ -178,45 +224,85 @@ impl Profile {
             .expect("the built-in profile is valid (checked by tests)")
     }
 
-    /// The names of the built-in profiles, as `--profile` accepts them.
-    pub const BUILT_IN: [&'static str; 1] = ["baxter"];
+    /// The built-in, calibrated Sawyer right-arm profile.
+    pub fn sawyer() -> Profile {
+        Profile::from_toml_str(SAWYER_TOML, "built-in sawyer.toml")
+            .expect("the built-in profile is valid (checked by tests)")
+    }
 
-    /// A built-in profile by name (`baxter`), or else the TOML file at that path.
+    /// The names of the built-in profiles, as `--profile` accepts them.
+    pub const BUILT_IN: [&'static str; 2] = ["baxter", "sawyer"];
+
+    /// A built-in profile by name (`baxter`, `sawyer`), or else the TOML file at that path.
     pub fn resolve(name_or_path: &str) -> Result<Profile, SimError> {
         match name_or_path {
             "baxter" => Ok(Profile::baxter()),
+            "sawyer" => Ok(Profile::sawyer()),
             path => Profile::from_file(Path::new(path)),
         }
     }
 
-    /// Load a profile from a TOML file.
+    /// Load a profile from a TOML file (at most 1 MB); a relative `robot.urdf` is resolved
+    /// against the file's folder.
     pub fn from_file(path: &Path) -> Result<Profile, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+        let io = |source| SimError::Io {
             action: "read",
             path: path.to_path_buf(),
             source,
-        })?;
-        Profile::from_toml_str(&text, &path.display().to_string())
+        };
+        let size = std::fs::metadata(path).map_err(io)?.len();
+        if size > 1 << 20 {
+            return Err(SimError::ProfileParse {
+                origin: path.display().to_string(),
+                message: format!("{size} bytes; a profile is a small TOML file (at most 1 MB)"),
+            });
+        }
+        let text = std::fs::read_to_string(path).map_err(io)?;
+        let dir = path.parent().map(Path::to_path_buf);
+        Profile::parse(&text, &path.display().to_string(), dir)
     }
 
-    /// Parse and validate a profile; `origin` names the source in errors.
+    /// Parse and validate a profile; `origin` names the source in errors (a relative URDF
+    /// path is resolved against the working folder).
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Profile, SimError> {
-        let profile: Profile = toml::from_str(text).map_err(|e| SimError::ProfileParse {
+        Profile::parse(text, origin, None)
+    }
+
+    fn parse(text: &str, origin: &str, dir: Option<PathBuf>) -> Result<Profile, SimError> {
+        let mut profile: Profile = toml::from_str(text).map_err(|e| SimError::ProfileParse {
             origin: origin.to_string(),
             message: e.to_string(),
         })?;
+        profile.dir = dir;
         profile.validate(origin)?;
         Ok(profile)
     }
 
     /// The true rigid-body model of the arm (no payload).
     pub fn model(&self) -> Result<Model, SimError> {
-        match self.robot.as_str() {
-            "baxter_left" => Ok(Model::baxter_left()),
-            _ => Err(SimError::ProfileParse {
+        match &self.robot {
+            RobotRef::BuiltIn(name) => Model::built_in(name).ok_or_else(|| SimError::ProfileParse {
                 origin: self.name.clone(),
-                message: format!("unknown robot `{}` (known: baxter_left)", self.robot),
+                message: format!(
+                    "unknown robot `{name}` (built-in: baxter_left, sawyer_right; or give \
+                     robot = {{ urdf = \"arm.urdf\", base = \"...\", tip = \"...\" }})"
+                ),
             }),
+            RobotRef::Urdf { urdf, base, tip } => {
+                let path = match &self.dir {
+                    Some(d) if urdf.is_relative() => d.join(urdf),
+                    _ => urdf.clone(),
+                };
+                Ok(Model::from_urdf_file(&path, base, tip)?)
+            }
+        }
+    }
+
+    /// The motion generator's settings for this arm: the defaults with the profile's workspace.
+    pub fn gen_config(&self) -> GenConfig {
+        GenConfig {
+            workspace: self.motions.workspace.clone(),
+            ..GenConfig::default()
         }
     }
 

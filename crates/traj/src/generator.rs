@@ -27,7 +27,7 @@ use crate::Trajectory;
 /// Where the end effector may be, in the base frame (m): above the table and either in front
 /// of the robot or to its (left) side. On Baxter x points forward, y to the left, z up; the
 /// table top is taken to be 0.2 m below the base origin.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Workspace {
     /// Lowest allowed height (m): the table top plus a clearance.
     pub z_min: f64,
@@ -66,8 +66,9 @@ impl Workspace {
 /// Settings of the generator (see the module docs for how each is used).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GenConfig {
-    /// Region the end effector stays in.
-    pub workspace: Workspace,
+    /// Region the end effector stays in (`None`: joint limits only, for arms whose workspace
+    /// is not described).
+    pub workspace: Option<Workspace>,
     /// Fraction of each joint's range kept clear at both ends when drawing poses.
     pub limit_margin: f64,
     /// Probability that a motion has intermediate waypoints (1 or 2, equally likely).
@@ -88,7 +89,7 @@ pub struct GenConfig {
 impl Default for GenConfig {
     fn default() -> Self {
         Self {
-            workspace: Workspace::default(),
+            workspace: Some(Workspace::default()),
             limit_margin: 0.1,
             waypoint_share: 0.6,
             reach: 2.0,
@@ -265,10 +266,13 @@ impl<'m> Generator<'m> {
         Ok([p.x, p.y, p.z])
     }
 
-    /// End effector at `q` inside the workspace.
+    /// End effector at `q` inside the workspace (always, without one).
     fn pose_ok(&mut self, q: &[f64]) -> Result<bool, TrajError> {
+        let Some(ws) = self.cfg.workspace else {
+            return Ok(true);
+        };
         let p = self.ee_position(q)?;
-        Ok(self.cfg.workspace.contains(p))
+        Ok(ws.contains(p))
     }
 
     /// Every sample within the position and velocity limits and in the workspace.

@@ -103,7 +103,22 @@ impl Trajectory {
     /// [`Trajectory::validate`], then check every sample against the joint position limits
     /// (rad) and speed limits (rad/s), one [`JointLimit`] per joint.
     pub fn check_limits(&self, limits: &[JointLimit]) -> Result<(), TrajError> {
+        self.check_limits_within(limits, 0.0)
+    }
+
+    /// [`Trajectory::check_limits`] with a safety margin: positions at least `margin` of each
+    /// finite range inside [lower, upper], speeds at most `(1 − margin)` of the limit, and
+    /// accelerations at most `(1 − margin)` of the acceleration limit where there is one.
+    pub fn check_limits_within(&self, limits: &[JointLimit], margin: f64) -> Result<(), TrajError> {
         self.validate()?;
+        if !(0.0..0.5).contains(&margin) {
+            return Err(TrajError::OutOfRange {
+                what: "limit margin",
+                value: margin,
+                lower: 0.0,
+                upper: 0.5,
+            });
+        }
         if limits.len() != self.dof() {
             return Err(TrajError::Dimension {
                 what: "joint limits",
@@ -112,8 +127,12 @@ impl Trajectory {
             });
         }
         for (j, l) in limits.iter().enumerate() {
+            let range = l.upper - l.lower;
+            let inset = if range.is_finite() { margin * range } else { 0.0 };
+            let (lower, upper) = (l.lower + inset, l.upper - inset);
+            let vmax = (1.0 - margin) * l.velocity;
             for t in 0..self.len() {
-                let (q, v) = (self.pos[(t, j)], self.vel[(t, j)]);
+                let (q, v, a) = (self.pos[(t, j)], self.vel[(t, j)], self.acc[(t, j)]);
                 let fail = |quantity, value, lower, upper| TrajError::Limit {
                     quantity,
                     joint: self.joints[j].clone(),
@@ -122,11 +141,16 @@ impl Trajectory {
                     lower,
                     upper,
                 };
-                if q < l.lower || q > l.upper {
-                    return Err(fail("position", q, l.lower, l.upper));
+                if q < lower || q > upper {
+                    return Err(fail("position", q, lower, upper));
                 }
-                if v.abs() > l.velocity {
-                    return Err(fail("velocity", v, -l.velocity, l.velocity));
+                if v.abs() > vmax {
+                    return Err(fail("velocity", v, -vmax, vmax));
+                }
+                if let Some(amax) = l.acceleration.map(|a| (1.0 - margin) * a) {
+                    if a.abs() > amax {
+                        return Err(fail("acceleration", a, -amax, amax));
+                    }
                 }
             }
         }

@@ -28,6 +28,14 @@ pub struct Args {
     /// Payload at the gripper (kg).
     #[arg(long, default_value_t = 0.0)]
     payload: f64,
+    /// Also write the log a real arm's recorder would hold: `.mcap` (ROS 2) or `.bag` (ROS 1)
+    /// with JointState and a controller state at --bag-hz, and the commanded trajectories.
+    #[arg(long)]
+    bag: Option<PathBuf>,
+    /// Sensor rate of the --bag log (Hz): divides the control rate, a multiple of the record
+    /// rate (Baxter and Sawyer publish joint states at 100 Hz).
+    #[arg(long, default_value_t = 100)]
+    bag_hz: u32,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -38,6 +46,8 @@ pub enum CollectError {
     Record(#[from] RecordError),
     #[error("--mode `{0}` is not one of position, position_w_id, torque")]
     Mode(String),
+    #[error(transparent)]
+    Log(#[from] super::import::LogError),
 }
 
 /// `--profile`: a built-in name (`baxter`) or a profile TOML file; default `baxter`.
@@ -52,19 +62,31 @@ pub fn run(args: &Args) -> Result<(), CollectError> {
     let bars = Bars::new();
     let bar = bars.counter("collect", 0);
     record::check_target(&args.out)?;
-    let data = sim::dataset(
-        &profile,
-        args.minutes,
-        args.seed,
-        mode,
-        args.payload,
-        |done, total| {
-            bar.set_length(total as u64);
-            bar.set_position(done as u64);
-        },
-    )?;
+    let every = (args.bag.as_ref())
+        .map(|bag| super::import::log_every(bag, &profile, args.bag_hz))
+        .transpose()?;
+    let progress = |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let (minutes, seed, payload) = (args.minutes, args.seed, args.payload);
+    let (data, sensed) = match every {
+        None => (
+            sim::dataset(&profile, minutes, seed, mode, payload, progress)?,
+            vec![],
+        ),
+        Some(n) => sim::dataset_with_sensor(&profile, minutes, seed, mode, payload, n, progress)?,
+    };
     bar.finish();
     data.save(&args.out)?;
+    if let Some(bag) = &args.bag {
+        let t = super::import::write_log(bag, &data, &sensed)?;
+        let (js, cmd, st) = (&t.joint_states, &t.commands, &t.controller_state);
+        println!(
+            "wrote {}: JointState on {js}, commands on {cmd}, state on {st}",
+            bag.display()
+        );
+    }
     let robot_minutes: f64 = data
         .records
         .iter()

@@ -1,6 +1,7 @@
-//! `foresight reproduce`: the whole paper on the built-in simulated Baxter, in one command.
+//! `foresight reproduce`: the whole paper on a simulated arm (the built-in Baxter by default),
+//! in one command.
 //!
-//! Stages, each shown with a progress bar:
+//! Stages, each shown with a progress bar (plain progress lines when stderr is not a terminal):
 //! 1. calibrate: the baseline protocol on the plant alone (`calibration.json`), so the report
 //!    says how hard the simulated arm is before any model is judged;
 //! 2. collect: the functional training motions (training seed domain) through the plant;
@@ -10,12 +11,11 @@
 //!
 //! The same seed gives the same dataset, weights and report numbers (runtimes aside).
 
-use crate::progress::Bars;
+use crate::progress::{Bar, Bars};
 use eval::calibrate::{run as calibrate, CalibrateOptions};
 use eval::{EvalError, Learned, Scale, Setup};
-use indicatif::ProgressBar;
 use record::RecordError;
-use sim::{Mode, Profile, SimError};
+use sim::{Mode, SimError};
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -30,16 +30,20 @@ pub struct Args {
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Where the report goes (REPORT.md, results.json, figures, calibration.json); default
-    /// `report`, or `report-quick` with --quick so the committed full report stays.
+    /// `report` for Baxter, `report-quick` with --quick (so the committed full report stays),
+    /// and `report-<profile>` / `report-<profile>-quick` for other profiles.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Where the dataset and the trained models go (default `data/reproduce`, or
-    /// `data/reproduce-quick` with --quick).
+    /// Where the dataset and the trained models go (default `data/reproduce`, with the same
+    /// suffix as the report folder).
     #[arg(long)]
     work: Option<PathBuf>,
     /// Worker threads (default: every core); candle's matmul stays single-threaded.
     #[arg(long)]
     threads: Option<usize>,
+    /// Plant profile: a built-in name (baxter, sawyer) or a profile TOML file (default: baxter).
+    #[arg(long)]
+    profile: Option<String>,
     /// Robot time of training data (minutes); default 45, or 10 with --quick.
     #[arg(long)]
     minutes: Option<f64>,
@@ -69,14 +73,22 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
     learn::threads::configure(args.threads);
     let start = Instant::now();
     let bars = Bars::new();
-    let profile = Profile::baxter();
-    let (out, work) = if args.quick {
-        ("report-quick", "data/reproduce-quick")
-    } else {
-        ("report", "data/reproduce")
+    let profile = crate::cmd::collect::load_profile(&args.profile)?;
+    // Baxter's full report is `report/`; every other run gets its own folder by default.
+    let suffix = match (profile.name.as_str(), args.quick) {
+        ("baxter", false) => String::new(),
+        ("baxter", true) => "-quick".to_string(),
+        (name, false) => format!("-{name}"),
+        (name, true) => format!("-{name}-quick"),
     };
-    let out = args.out.clone().unwrap_or_else(|| out.into());
-    let work = args.work.clone().unwrap_or_else(|| work.into());
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| format!("report{suffix}").into());
+    let work = args
+        .work
+        .clone()
+        .unwrap_or_else(|| format!("data/reproduce{suffix}").into());
     for dir in [&out, &work] {
         std::fs::create_dir_all(dir).map_err(|source| ReproduceError::Dir {
             path: dir.clone(),
@@ -120,7 +132,7 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
     data.save(&work.join("train.fsd"))?;
 
     // 3. Train, one bar per model, fed by learn's per-epoch reports.
-    let lines: Arc<Mutex<HashMap<Learned, ProgressBar>>> = Arc::default();
+    let lines: Arc<Mutex<HashMap<Learned, Bar>>> = Arc::default();
     for m in Learned::PHASES.iter().flatten() {
         let bar = bars.epochs(m.key(), m.config(args.seed).epochs as u64);
         lines.lock().expect("bars").insert(*m, bar);

@@ -61,7 +61,7 @@ pub struct Args {
     /// Continue from the checkpoint `<out>.ckpt` when it exists.
     #[arg(long)]
     resume: bool,
-    /// No progress bar.
+    /// No progress output.
     #[arg(long)]
     quiet: bool,
 }
@@ -117,7 +117,7 @@ pub fn run(args: &Args) -> Result<(), TrainCmdError> {
     };
     let bar = crate::progress::Bars::new().epochs(args.model.name(), cfg.epochs as u64);
     if args.quiet {
-        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+        bar.hide();
     }
     let shown = bar.clone();
     let opts = RunOptions {

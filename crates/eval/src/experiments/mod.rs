@@ -154,6 +154,7 @@ pub fn run_all(
             seed: setup.seed,
             speed: scale.speed,
             quick: scale.quick,
+            joints: motions.first().map_or(0, |m| m.traj.dof()),
         },
         methods: table,
         payload,

@@ -20,7 +20,7 @@ use crate::results::{PregraspSummary, PregraspTrial};
 use crate::stat::Stat;
 use crate::EvalError;
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
-use traj::{Domain, GenConfig, Generator, Sample};
+use traj::{Domain, Generator, Sample};
 
 pub use super::examples::PregraspTrace;
 
@@ -143,7 +143,7 @@ pub fn pregrasp(
         what: "pre-grasp motions".into(),
         source,
     };
-    let mut gen = Generator::new(arm, GenConfig::default()).map_err(traj_err)?;
+    let mut gen = Generator::new(arm, setup.profile.gen_config()).map_err(traj_err)?;
     let motions: Vec<Sample> = (0..n as u64)
         .map(|i| traj::motion(&mut gen, Domain::Eval, setup.seed, FIRST_INDEX + i, speed))
         .collect::<Result<_, _>>()

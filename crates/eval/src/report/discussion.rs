@@ -1,11 +1,15 @@
 //! Factual sentences generated from the numbers: where our simulated reproduction matches,
 //! beats or misses the paper. Nothing here is a fixed claim; every sentence is computed.
 //!
-//! Conventions: an improvement "matches" the paper's when it is within ±5 percentage points,
-//! "beats" it when higher, "misses" when lower. The baseline calibration target is ±25% of the
+//! Conventions: signed percentages are improvements, positive = better (see
+//! [`super::format`]). An improvement "matches" the paper's when it is within ±5 percentage
+//! points, "beats" it when higher, "misses" when lower. The baseline calibration target is ±25% of the
 //! paper's values, ±30% for the extra time (SPEC.md). Two means "differ" when their 95%
 //! intervals do not overlap.
 
+use super::format::{
+    above_below, micros, pm, signed_pct, CLEARANCE_DP, EEF_DP, EXTRA_DP, POS_DP, VEL_DP,
+};
 use crate::paper;
 use crate::results::{Improvement, MethodSummary, Results};
 use crate::stat::{improvement_pct, Stat};
@@ -27,6 +31,16 @@ const METRICS: [(&str, &str); 4] = [
     ("eef_cm", "end-effector position"),
     ("extra_s", "extra time"),
 ];
+
+/// Decimals of a metric's values in sentences, as in the tables.
+fn decimals(metric: &str) -> usize {
+    match metric {
+        "pos" => POS_DP,
+        "vel" => VEL_DP,
+        "eef_cm" => EEF_DP,
+        _ => EXTRA_DP,
+    }
+}
 
 fn stat_of(m: &MethodSummary, metric: &str) -> Stat {
     match metric {
@@ -91,14 +105,15 @@ fn calibration(r: &Results, out: &mut Vec<String>) {
             let (ours, theirs) = (stat_of(b, key).mean, paper_stat(p, key));
             let rel = (ours - theirs) / theirs;
             let band = calibration_band(key);
+            let dp = decimals(key);
             let side = if rel.abs() <= band {
                 "inside"
             } else {
                 "outside"
             };
             format!(
-                "{name} {ours:.3} vs {theirs:.3} ({:+.0}%, {side} the ±{:.0}% band)",
-                100.0 * rel,
+                "{name} {ours:.dp$} vs {theirs:.dp$} ({} the paper, {side} the ±{:.0}% band)",
+                above_below(rel),
                 100.0 * band
             )
         })
@@ -134,8 +149,10 @@ fn learned(r: &Results, out: &mut Vec<String>) {
                 let ours = improvement_of(&imp, metric)?;
                 let theirs = improvement_pct(paper_stat(pb, metric), paper_stat(p, metric))?;
                 Some(format!(
-                    "{} on {name} ({ours:.0}% vs {theirs:.0}%)",
-                    verdict(ours, theirs)
+                    "{} on {name} ({} vs {})",
+                    verdict(ours, theirs),
+                    signed_pct(Some(ours)),
+                    signed_pct(Some(theirs))
                 ))
             })
             .collect();
@@ -201,15 +218,14 @@ fn ranking(r: &Results, out: &mut Vec<String>) {
         out.push(swapped_pairs(r, &ours, &theirs));
     }
     if let (Some(fd), Some(d)) = (r.methods.get("fin_dwh"), r.methods.get("dwh")) {
-        let ours = improvement_pct(d.pos.mean, fd.pos.mean).unwrap_or(0.0);
-        let theirs = match (paper::method("dwh"), paper::method("fin_dwh")) {
-            (Some(d), Some(f)) => improvement_pct(d.pos.mean, f.pos.mean).unwrap_or(0.0),
-            _ => 0.0,
-        };
+        let ours = improvement_pct(d.pos.mean, fd.pos.mean);
+        let theirs = paper::method("dwh")
+            .zip(paper::method("fin_dwh"))
+            .and_then(|(d, f)| improvement_pct(d.pos.mean, f.pos.mean));
         out.push(format!(
-            "Adding FIN to DWH changes the joint position error by {:+.0}% (paper: {:+.0}%); the intervals {}.",
-            -ours,
-            -theirs,
+            "Adding FIN to DWH improves the joint position error over DWH alone by {} (paper: {}); the intervals {}.",
+            signed_pct(ours),
+            signed_pct(theirs),
             if overlap(fd.pos, d.pos) { "overlap" } else { "do not overlap" }
         ));
     }
@@ -259,24 +275,62 @@ fn ablation(r: &Results, out: &mut Vec<String>) {
     ));
 }
 
+/// The baseline's position error without payload that a payload's effect is measured against,
+/// and what it is: the payload table's own 0 kg row (the same motions and noise) when the run
+/// has one, else Table I's baseline, which is also how the paper's effect follows from its
+/// Tables I and III.
+fn unloaded_reference(r: &Results) -> Option<(f64, String)> {
+    let same = r
+        .payload
+        .iter()
+        .find(|p| p.method == "baseline" && p.kg == 0.0)
+        .map(|p| {
+            (
+                p.pos.mean,
+                format!("the same {} motions without payload", p.n),
+            )
+        });
+    same.or_else(|| {
+        r.methods.get("baseline").map(|b| {
+            (
+                b.pos.mean,
+                format!("Table I's baseline ({} motions without payload)", b.n),
+            )
+        })
+    })
+}
+
+/// `raises … by 56%` or `lowers … by 3%`: a payload's effect on an error, in words.
+fn raises(rel: f64) -> String {
+    let verb = if rel < 0.0 { "lowers" } else { "raises" };
+    format!("{verb} the baseline's joint position error by {:.0}%", 100.0 * rel.abs())
+}
+
 fn payload(r: &Results, out: &mut Vec<String>) {
     let heaviest = r
         .payload
         .iter()
-        .filter(|p| p.method == "baseline")
+        .filter(|p| p.method == "baseline" && p.kg > 0.0)
         .max_by(|a, b| a.kg.total_cmp(&b.kg));
-    if let (Some(h), Some(b0)) = (heaviest, r.methods.get("baseline")) {
-        let rise = 100.0 * (h.pos.mean / b0.pos.mean - 1.0);
+    if let (Some(h), Some((unloaded, reference))) = (heaviest, unloaded_reference(r)) {
         let paper_rise = paper::payload(h.kg)
             .zip(paper::method("baseline"))
-            .map(|(p, b)| 100.0 * (p.baseline_pos.mean / b.pos.mean - 1.0));
+            .map(|(p, b)| p.baseline_pos.mean / b.pos.mean - 1.0);
         out.push(format!(
-            "A {} kg payload raises the baseline's joint position error by {rise:+.0}% over no payload{}.",
+            "A {} kg payload {} over {reference}{}.",
             h.kg,
-            paper_rise.map_or(String::new(), |p| format!(" (paper: {p:+.0}%)"))
+            raises(h.pos.mean / unloaded - 1.0),
+            paper_rise.map_or(String::new(), |p| format!(
+                " (paper: {:.0}%, its Table III over its Table I)",
+                100.0 * p
+            ))
         ));
     }
-    for row in r.payload.iter().filter(|p| p.method == "fin_dwh") {
+    for row in r
+        .payload
+        .iter()
+        .filter(|p| p.method == "fin_dwh" && p.kg > 0.0)
+    {
         let Some(ours) = row.improvement_pct.and_then(|i| i.pos) else {
             continue;
         };
@@ -284,13 +338,16 @@ fn payload(r: &Results, out: &mut Vec<String>) {
             .and_then(|p| improvement_pct(p.baseline_pos.mean, p.fin_dwh_pos.mean));
         out.push(match theirs {
             Some(t) => format!(
-                "With {} kg, FIN-DWH (trained without payload) has a joint position improvement over the baseline of {ours:.0}% (paper: {t:.0}%): it {} the paper.",
+                "With {} kg, FIN-DWH (trained without payload) has a joint position improvement over the baseline of {} (paper: {}): it {} the paper.",
                 row.kg,
+                signed_pct(Some(ours)),
+                signed_pct(Some(t)),
                 verdict(ours, t)
             ),
             None => format!(
-                "With {} kg, FIN-DWH has a joint position improvement over the baseline of {ours:.0}%.",
-                row.kg
+                "With {} kg, FIN-DWH has a joint position improvement over the baseline of {}.",
+                row.kg,
+                signed_pct(Some(ours))
             ),
         });
     }
@@ -342,9 +399,14 @@ fn runtime(r: &Results, out: &mut Vec<String>) {
     let parts: Vec<String> = ["fc", "rnn", "dwh", "fin_dwh"]
         .iter()
         .filter_map(|k| {
-            let ours = r.methods.get(*k)?.runtime_s?.mean;
+            let ours = r.methods.get(*k)?.runtime_s?;
             let theirs = paper::method(k)?.runtime_s?;
-            Some(format!("{} {ours:.4} s (paper {theirs:.3} s)", display(k)))
+            Some(format!(
+                "{} {} µs (paper {:.0} µs)",
+                display(k),
+                micros(ours),
+                1e6 * theirs
+            ))
         })
         .collect();
     if !parts.is_empty() {
@@ -358,8 +420,12 @@ fn runtime(r: &Results, out: &mut Vec<String>) {
 fn pregrasp(r: &Results, out: &mut Vec<String>) {
     let Some(p) = &r.pregrasp else { return };
     out.push(format!(
-        "Pre-grasp: the baseline collides in {} of {} placements and FIN-DWH in {} (mean minimum clearance {:.2} cm vs {:.2} cm); in the paper's single real-robot example the baseline collided and FIN-DWH did not.",
-        p.baseline_collisions, p.trials, p.fin_dwh_collisions, p.baseline_clearance_cm.mean, p.fin_dwh_clearance_cm.mean
+        "Pre-grasp: the baseline collides in {} of {} placements and FIN-DWH in {} (mean minimum clearance {} cm vs {} cm); in the paper's single real-robot example the baseline collided and FIN-DWH did not.",
+        p.baseline_collisions,
+        p.trials,
+        p.fin_dwh_collisions,
+        pm(p.baseline_clearance_cm, CLEARANCE_DP),
+        pm(p.fin_dwh_clearance_cm, CLEARANCE_DP)
     ));
     if p.desired_collisions > 0 {
         out.push(format!(

@@ -2,12 +2,15 @@
 //! generated discussion.
 //!
 //! Cells follow the paper's layout: `mean±ci95 (improvement over the baseline)`, where the
-//! improvement is rounded to whole percent and the baseline's own cell shows `(—)`.
+//! improvement is signed whole percent, positive = better (see [`super::format`]), and the
+//! baseline's own cell shows `(—)`.
 
 use super::discussion;
+use super::format::{
+    micros, pm, signed_pct, summed_over, CLEARANCE_DP, EEF_DP, EXTRA_DP, POS_DP, SIGN_NOTE, VEL_DP,
+};
 use crate::paper::{self, PaperStat};
 use crate::results::{Improvement, MethodSummary, PregraspSummary, Results};
-use crate::stat::Stat;
 use std::fmt::Write;
 
 /// Display order and names of the methods of Tables I and II.
@@ -26,18 +29,9 @@ pub(crate) const FIG_EEF: &str = "fig_eef_path.png";
 pub(crate) const FIG_SPEED: &str = "fig_error_vs_speed.png";
 pub(crate) const FIG_PREGRASP: &str = "fig_pregrasp.png";
 
-/// `mean±ci` with the given decimals for each.
-fn pm(s: Stat, mean_dp: usize, ci_dp: usize) -> String {
-    format!("{:.*}±{:.*}", mean_dp, s.mean, ci_dp, s.ci95)
-}
-
-fn paper_pm(s: PaperStat, mean_dp: usize, ci_dp: usize) -> String {
-    format!("{:.*}±{:.*}", mean_dp, s.mean, ci_dp, s.ci95)
-}
-
-/// `(47%)`, or `(—)` where there is no baseline to compare with.
+/// `(+47%)`, or `(—)` where there is no baseline to compare with.
 fn pct(p: Option<f64>) -> String {
-    p.map_or("(—)".to_string(), |p| format!("({p:.0}%)"))
+    format!("({})", signed_pct(p))
 }
 
 fn improvement(m: &MethodSummary, pick: fn(&Improvement) -> Option<f64>) -> String {
@@ -45,18 +39,13 @@ fn improvement(m: &MethodSummary, pick: fn(&Improvement) -> Option<f64>) -> Stri
 }
 
 /// Paper cell `mean±ci (impr%)` for a method key, computing the paper's improvement from its means.
-fn paper_cell(
-    key: &str,
-    pick: fn(&paper::PaperMethod) -> PaperStat,
-    mean_dp: usize,
-    ci_dp: usize,
-) -> String {
+fn paper_cell(key: &str, pick: fn(&paper::PaperMethod) -> PaperStat, dp: usize) -> String {
     match (paper::method(key), paper::method("baseline")) {
         (Some(m), Some(b)) => {
             let imp = (key != "baseline")
                 .then(|| crate::stat::improvement_pct(pick(b).mean, pick(m).mean))
                 .flatten();
-            format!("{} {}", paper_pm(pick(m), mean_dp, ci_dp), pct(imp))
+            format!("{} {}", pm(pick(m), dp), pct(imp))
         }
         _ => "—".to_string(),
     }
@@ -64,10 +53,11 @@ fn paper_cell(
 
 fn table_one(out: &mut String, r: &Results) {
     let (mean, sd) = paper::POSITION_MODE_POS;
-    let position_mode_paper = format!("{mean:.3} (σ {sd:.3})");
+    let position_mode_paper = format!("{mean:.POS_DP$} (σ {sd:.POS_DP$})");
     let _ = writeln!(
         out,
-        "### Table I: joint position and velocity error per point (summed over joints)\n"
+        "### Table I: joint position and velocity error per point ({})\n",
+        summed_over(r.run.joints)
     );
     let _ = writeln!(
         out,
@@ -79,20 +69,20 @@ fn table_one(out: &mut String, r: &Results) {
             let _ = writeln!(
                 out,
                 "| {name} | {} {} | {} {} | {} | {} |",
-                pm(m.pos, 3, 4),
+                pm(m.pos, POS_DP),
                 improvement(m, |i| i.pos),
-                pm(m.vel, 3, 3),
+                pm(m.vel, VEL_DP),
                 improvement(m, |i| i.vel),
                 if key == "position" {
                     position_mode_paper.clone()
                 } else {
-                    paper_cell(key, |p| p.pos, 3, 4)
+                    paper_cell(key, |p| p.pos, POS_DP)
                 },
-                paper_cell(key, |p| p.vel, 3, 3),
+                paper_cell(key, |p| p.vel, VEL_DP),
             );
         }
     }
-    let _ = writeln!(out, "\n95% confidence interval of the mean after ±; improvement over the baseline in brackets. The paper gives plain position mode as mean (σ), not a CI.\n");
+    let _ = writeln!(out, "\n95% confidence interval of the mean after ±; improvement over the baseline in brackets (positive = better). The paper gives plain position mode as mean (σ), not a CI.\n");
 }
 
 fn table_two(out: &mut String, r: &Results) {
@@ -107,12 +97,12 @@ fn table_two(out: &mut String, r: &Results) {
             let _ = writeln!(
                 out,
                 "| {name} | {} {} | {} {} | {} | {} |",
-                pm(m.eef_cm, 3, 3),
+                pm(m.eef_cm, EEF_DP),
                 improvement(m, |i| i.eef_cm),
-                pm(m.extra_s, 2, 3),
+                pm(m.extra_s, EXTRA_DP),
                 improvement(m, |i| i.extra_s),
-                paper_cell(key, |p| p.eef_cm, 3, 3),
-                paper_cell(key, |p| p.extra_s, 2, 3),
+                paper_cell(key, |p| p.eef_cm, EEF_DP),
+                paper_cell(key, |p| p.extra_s, EXTRA_DP),
             );
         }
     }
@@ -132,14 +122,14 @@ fn runtime_table(out: &mut String, r: &Results) {
         return;
     }
     let _ = writeln!(out, "### Feed-forward runtime per trajectory\n");
-    let _ = writeln!(out, "| Method | Runtime, s (this machine) | Paper, s (i7-6700HQ) | Command points clamped to joint limits |");
+    let _ = writeln!(out, "| Method | Runtime, µs (this machine) | Paper, µs (i7-6700HQ) | Command points clamped to joint limits |");
     let _ = writeln!(out, "|---|---|---|---|");
     for (key, name, s, m) in rows {
         let paper = paper::method(key)
             .and_then(|p| p.runtime_s)
-            .map_or("—".into(), |v| format!("{v:.3}"));
+            .map_or("—".into(), |v| format!("{:.0}", 1e6 * v));
         let clamped = m.clamped_points.map_or("—".into(), |c| c.to_string());
-        let _ = writeln!(out, "| {name} | {} | {paper} | {clamped} |", pm(s, 4, 4));
+        let _ = writeln!(out, "| {name} | {} | {paper} | {clamped} |", micros(s));
     }
     let _ = writeln!(
         out,
@@ -163,13 +153,13 @@ fn ablation_table(out: &mut String, r: &Results) {
         let _ = writeln!(
             out,
             "| {name} | {} {} | {} {} | {} {} | {} {} |",
-            pm(m.pos, 3, 4),
+            pm(m.pos, POS_DP),
             improvement(m, |i| i.pos),
-            pm(m.vel, 3, 3),
+            pm(m.vel, VEL_DP),
             improvement(m, |i| i.vel),
-            pm(m.eef_cm, 3, 3),
+            pm(m.eef_cm, EEF_DP),
             improvement(m, |i| i.eef_cm),
-            pm(m.extra_s, 2, 3),
+            pm(m.extra_s, EXTRA_DP),
             improvement(m, |i| i.extra_s),
         );
     }
@@ -212,7 +202,7 @@ fn payload_table(out: &mut String, r: &Results) {
         };
         let cell = |s: Option<PaperStat>, b: Option<f64>, dp: usize| {
             s.map_or("—".to_string(), |s| {
-                format!("{}{}", paper_pm(s, 3, dp), paper_imp(b, Some(s)))
+                format!("{}{}", pm(s, dp), paper_imp(b, Some(s)))
             })
         };
         let imp = |pick: fn(&Improvement) -> Option<f64>| {
@@ -226,12 +216,12 @@ fn payload_table(out: &mut String, r: &Results) {
             out,
             "| {} | {name} | {}{} | {}{} | {} | {} |",
             row.kg,
-            pm(row.pos, 3, 4),
+            pm(row.pos, POS_DP),
             imp(|i| i.pos),
-            pm(row.vel, 3, 3),
+            pm(row.vel, VEL_DP),
             imp(|i| i.vel),
-            cell(paper_pos, base.map(|b| b.0), 3),
-            cell(paper_vel, base.map(|b| b.1), 3),
+            cell(paper_pos, base.map(|b| b.0), POS_DP),
+            cell(paper_vel, base.map(|b| b.1), VEL_DP),
         );
     }
     let _ = writeln!(out);
@@ -255,9 +245,9 @@ fn speed_table(out: &mut String, r: &Results) {
             "| {:.1} | {name} | {} | {} | {} | {} |",
             row.speed,
             row.n,
-            pm(row.pos, 3, 4),
-            pm(row.vel, 3, 3),
-            pm(row.eef_cm, 3, 3)
+            pm(row.pos, POS_DP),
+            pm(row.vel, VEL_DP),
+            pm(row.eef_cm, EEF_DP)
         );
     }
     let _ = writeln!(out, "\n![error against maximum speed]({FIG_SPEED})\n");
@@ -288,14 +278,14 @@ fn pregrasp_section(out: &mut String, p: &PregraspSummary) {
         "| Baseline | {} / {} | {} |",
         p.baseline_collisions,
         p.trials,
-        pm(p.baseline_clearance_cm, 2, 2)
+        pm(p.baseline_clearance_cm, CLEARANCE_DP)
     );
     let _ = writeln!(
         out,
         "| FIN-DWH | {} / {} | {} |",
         p.fin_dwh_collisions,
         p.trials,
-        pm(p.fin_dwh_clearance_cm, 2, 2)
+        pm(p.fin_dwh_clearance_cm, CLEARANCE_DP)
     );
     let _ = writeln!(out, "\nThe paper shows one such approach on the real robot: the baseline hit the object and FIN-DWH did not.\n");
 }
@@ -318,6 +308,7 @@ pub(crate) fn render(r: &Results, has_examples: bool, has_pregrasp_trace: bool) 
         if r.run.quick { "; **quick run: fewer trajectories, wide intervals**" } else { "" }
     );
     let _ = writeln!(out, "## Results\n");
+    let _ = writeln!(out, "{SIGN_NOTE}\n");
     table_one(&mut out, r);
     table_two(&mut out, r);
     runtime_table(&mut out, r);

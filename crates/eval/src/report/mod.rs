@@ -3,6 +3,7 @@
 
 mod discussion;
 mod figures;
+mod format;
 mod markdown;
 mod plot;
 
@@ -43,7 +44,11 @@ pub fn write_report(
         figures::pregrasp(&dir.join(markdown::FIG_PREGRASP), t)?;
     }
     if !results.speed_sweep.is_empty() {
-        figures::speed_sweep(&dir.join(markdown::FIG_SPEED), &results.speed_sweep)?;
+        figures::speed_sweep(
+            &dir.join(markdown::FIG_SPEED),
+            &results.speed_sweep,
+            results.run.joints,
+        )?;
     }
     let json_path = dir.join(RESULTS_JSON);
     let json = serde_json::to_vec_pretty(results).map_err(|source| EvalError::Json {

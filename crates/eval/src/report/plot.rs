@@ -1,5 +1,7 @@
-//! Drawing helpers on top of plotters: the embedded font, line panels with legends and optional
-//! error bars, a projected 3-D path panel, and PNG files written atomically.
+//! Drawing helpers on top of plotters: the embedded font, line panels with their legends in a
+//! column of their own (never over the data), optional error bars with caps, marked points and a
+//! shaded contact region, a projected 3-D path panel with titled axes, and PNG files written
+//! atomically.
 //!
 //! The machine that renders the report has no system fonts, so DejaVu Sans is compiled into the
 //! binary and registered as `sans-serif` before the first figure is drawn.
@@ -10,6 +12,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
+use std::ops::Range;
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -41,13 +44,15 @@ pub(crate) enum Stroke {
     Dotted,
 }
 
-/// One labelled curve of a 2-D panel, with optional vertical error bars (x, low, high).
+/// One labelled curve of a 2-D panel, with optional vertical error bars (x, low, high) and
+/// marked points (drawn as dots).
 pub(crate) struct Line {
     pub label: String,
     pub color: RGBColor,
     pub dash: Stroke,
     pub points: Vec<(f64, f64)>,
     pub bars: Vec<(f64, f64, f64)>,
+    pub marks: Vec<(f64, f64)>,
 }
 
 /// One labelled curve of a 3-D panel, in the robot base frame (m).
@@ -58,17 +63,27 @@ pub(crate) struct Line3 {
     pub points: Vec<(f64, f64, f64)>,
 }
 
-/// Axis titles and panel caption.
+/// Axis titles, panel caption and, where given, fixed axis ranges (otherwise each fits the
+/// data with a 5 % margin). `contact` shades the region below y = 0 as contact.
+#[derive(Default)]
 pub(crate) struct Axes<'a> {
     pub caption: &'a str,
     pub x: &'a str,
     pub y: &'a str,
+    pub x_range: Option<Range<f64>>,
+    pub y_range: Option<Range<f64>>,
+    pub contact: bool,
 }
 
 type DrawResult = Result<(), String>;
 
+/// Width of the legend column right of every panel (pixels): legends never cover data.
+const LEGEND_W: u32 = 190;
+/// Colour of the contact region.
+const CONTACT: RGBColor = RGBColor(255, 205, 205);
+
 /// Smallest and largest value, widened so the range is never empty and has a 5% margin.
-fn padded_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+pub(crate) fn padded_range(values: impl Iterator<Item = f64>) -> Range<f64> {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
         (lo.min(v), hi.max(v))
     });
@@ -101,11 +116,10 @@ fn pattern(dash: Stroke) -> Option<(u32, u32)> {
     }
 }
 
-/// Draw one series in the given dash pattern; the legend shows a sample of the same pattern.
+/// Draw one series in the given dash pattern.
 fn draw_dashed<'a, DB, CT, C>(
     chart: &mut ChartContext<'a, DB, CT>,
     points: Vec<C>,
-    label: &str,
     color: RGBColor,
     dash: Stroke,
 ) -> DrawResult
@@ -115,18 +129,45 @@ where
     C: Clone + 'static,
 {
     let s = style(color);
-    let anno = match pattern(dash) {
+    match pattern(dash) {
         None => chart.draw_series(LineSeries::new(points, s)),
         Some((on, off)) => chart.draw_series(DashedLineSeries::new(points, on, off, s)),
     }
     .map_err(|e| e.to_string())?;
-    anno.label(label.to_string())
-        .legend(move |(x, y)| match pattern(dash) {
-            None => PathElement::new(vec![(x, y), (x + 28, y)], s).into_dyn(),
-            Some((on, off)) => {
-                DashedPathElement::new(vec![(x, y), (x + 28, y)], on, off, s).into_dyn()
+    Ok(())
+}
+
+/// One entry of a legend column.
+enum Key<'a> {
+    Line(&'a str, RGBColor, Stroke),
+    Patch(&'a str, RGBColor),
+}
+
+/// A legend as a column of entries in its own area, starting `top` pixels down.
+fn legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, top: i32, keys: &[Key]) -> DrawResult {
+    let font = ("sans-serif", 14).into_font().color(&BLACK);
+    for (i, key) in keys.iter().enumerate() {
+        let y = top + 24 * i as i32;
+        let label = match key {
+            Key::Line(label, color, dash) => {
+                let (a, b) = ((6, y), (40, y));
+                let s = style(*color);
+                match pattern(*dash) {
+                    None => area.draw(&PathElement::new(vec![a, b], s)),
+                    Some((on, off)) => area.draw(&DashedPathElement::new(vec![a, b], on, off, s)),
+                }
+                .map_err(|e| e.to_string())?;
+                label
             }
-        });
+            Key::Patch(label, color) => {
+                area.draw(&Rectangle::new([(6, y - 7), (40, y + 7)], color.filled()))
+                    .map_err(|e| e.to_string())?;
+                label
+            }
+        };
+        area.draw(&Text::new(label.to_string(), (46, y - 8), font.clone()))
+            .map_err(|e| e.to_string())?;
+    }
     Ok(())
 }
 
@@ -137,7 +178,7 @@ fn tick(v: &f64) -> String {
     RangedCoordf64::format(&v)
 }
 
-/// A 2-D panel of labelled lines.
+/// A 2-D panel of labelled lines, its legend in a column on the right.
 pub(crate) fn line_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     axes: &Axes,
@@ -150,13 +191,16 @@ pub(crate) fn line_panel<DB: DrawingBackend>(
             .map(|p| p.1)
             .chain(l.bars.iter().flat_map(|b| [b.1, b.2]))
     });
-    let (xr, yr) = (padded_range(xs), padded_range(ys));
-    let mut chart = ChartBuilder::on(area)
+    let xr = axes.x_range.clone().unwrap_or_else(|| padded_range(xs));
+    let yr = axes.y_range.clone().unwrap_or_else(|| padded_range(ys));
+    let (width, _) = area.dim_in_pixel();
+    let (plot, key_area) = area.split_horizontally(width.saturating_sub(LEGEND_W));
+    let mut chart = ChartBuilder::on(&plot)
         .caption(axes.caption, ("sans-serif", 20))
         .margin(8)
         .x_label_area_size(40)
         .y_label_area_size(60)
-        .build_cartesian_2d(xr, yr)
+        .build_cartesian_2d(xr.clone(), yr.clone())
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
@@ -167,30 +211,45 @@ pub(crate) fn line_panel<DB: DrawingBackend>(
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(|e| e.to_string())?;
+    let mut keys = Vec::new();
+    if axes.contact && yr.start < 0.0 {
+        let shade = Rectangle::new([(xr.start, yr.start), (xr.end, 0.0)], CONTACT.filled());
+        chart
+            .draw_series(std::iter::once(shade))
+            .map_err(|e| e.to_string())?;
+        keys.push(Key::Patch("contact (< 0)", CONTACT));
+    }
+    let cap = 0.006 * (xr.end - xr.start);
     for l in lines {
-        draw_dashed(&mut chart, l.points.clone(), &l.label, l.color, l.dash)?;
+        draw_dashed(&mut chart, l.points.clone(), l.color, l.dash)?;
         let s = style(l.color);
         chart
+            .draw_series(l.bars.iter().flat_map(|&(x, lo, hi)| {
+                [
+                    PathElement::new(vec![(x, lo), (x, hi)], s),
+                    PathElement::new(vec![(x - cap, lo), (x + cap, lo)], s),
+                    PathElement::new(vec![(x - cap, hi), (x + cap, hi)], s),
+                ]
+            }))
+            .map_err(|e| e.to_string())?;
+        chart
             .draw_series(
-                l.bars
+                l.marks
                     .iter()
-                    .map(|&(x, lo, hi)| PathElement::new(vec![(x, lo), (x, hi)], s)),
+                    .map(|&p| Circle::new(p, 5, l.color.filled())),
             )
             .map_err(|e| e.to_string())?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|e| e.to_string())
+    keys.extend(lines.iter().map(|l| Key::Line(&l.label, l.color, l.dash)));
+    legend(&key_area, 48, &keys)
 }
 
-/// A projected 3-D panel of labelled paths. The robot's z (up) is drawn as the vertical axis.
+/// A projected 3-D panel of labelled paths, its legend in a column on the right and each axis
+/// titled with `titles` (robot x, y, z). The robot's z (up) is drawn as the vertical axis.
 pub(crate) fn path3_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     caption: &str,
+    titles: [&str; 3],
     lines: &[Line3],
 ) -> DrawResult {
     let all = || lines.iter().flat_map(|l| l.points.iter());
@@ -199,16 +258,18 @@ pub(crate) fn path3_panel<DB: DrawingBackend>(
         padded_range(all().map(|p| p.1)),
         padded_range(all().map(|p| p.2)),
     );
+    let (width, _) = area.dim_in_pixel();
+    let (plot, key_area) = area.split_horizontally(width.saturating_sub(LEGEND_W));
     // plotters' 3-D y axis is vertical: map robot (x, y, z) -> plot (x, z, y).
-    let mut chart = ChartBuilder::on(area)
+    let mut chart = ChartBuilder::on(&plot)
         .caption(caption, ("sans-serif", 20))
         .margin(8)
-        .build_cartesian_3d(xr, zr, yr)
+        .build_cartesian_3d(xr.clone(), zr.clone(), yr.clone())
         .map_err(|e| e.to_string())?;
     chart.with_projection(|mut pb| {
         pb.yaw = 0.6;
         pb.pitch = 0.35;
-        pb.scale = 0.85;
+        pb.scale = 0.8;
         pb.into_matrix()
     });
     chart
@@ -218,17 +279,31 @@ pub(crate) fn path3_panel<DB: DrawingBackend>(
         .max_light_lines(3)
         .draw()
         .map_err(|e| e.to_string())?;
+    // Axis titles just outside the box edges that carry the tick labels.
+    let font = ("sans-serif", 16).into_font().color(&BLACK);
+    let mid = |r: &Range<f64>| 0.5 * (r.start + r.end);
+    let out = |r: &Range<f64>, k: f64| r.start - k * (r.end - r.start);
+    let placed = [
+        (titles[0], (mid(&xr), zr.start, out(&yr, 0.35))),
+        (titles[1], (xr.end + 0.3 * (xr.end - xr.start), zr.start, mid(&yr))),
+        (titles[2], (out(&xr, 0.2), zr.end + 0.08 * (zr.end - zr.start), yr.start)),
+    ];
+    chart
+        .draw_series(
+            placed
+                .iter()
+                .map(|(t, p)| Text::new(t.to_string(), *p, font.clone())),
+        )
+        .map_err(|e| e.to_string())?;
     for l in lines {
         let pts: Vec<(f64, f64, f64)> = l.points.iter().map(|&(x, y, z)| (x, z, y)).collect();
-        draw_dashed(&mut chart, pts, &l.label, l.color, l.dash)?;
+        draw_dashed(&mut chart, pts, l.color, l.dash)?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|e| e.to_string())
+    let keys: Vec<Key> = lines
+        .iter()
+        .map(|l| Key::Line(&l.label, l.color, l.dash))
+        .collect();
+    legend(&key_area, 48, &keys)
 }
 
 /// Render a PNG of `size` pixels with `draw` into memory, then write it with the one atomic

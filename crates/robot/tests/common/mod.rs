@@ -24,8 +24,15 @@ pub fn read_fixture(rel: &str) -> Vec<u8> {
     std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
 }
 
-pub fn pinocchio_vectors() -> Value {
-    serde_json::from_slice(&read_fixture("pinocchio/baxter_vectors.json")).expect("vectors parse")
+/// The official sawyer.urdf (Apache-2.0, `tests/fixtures/robots/sawyer_LICENSE`).
+pub fn sawyer_urdf() -> PathBuf {
+    fixture("robots/sawyer.urdf")
+}
+
+/// The Pinocchio 4.1.0 vectors of `arm` (`baxter` or `sawyer`).
+pub fn pinocchio_vectors(arm: &str) -> Value {
+    serde_json::from_slice(&read_fixture(&format!("pinocchio/{arm}_vectors.json")))
+        .expect("vectors parse")
 }
 
 /// Where the project's data folder sits beside the repository (`<repo root>/../shared`, the

@@ -1,0 +1,207 @@
+//! `foresight import`: a real arm's log into a dataset file (`.fsd`, `profile = "real"`) for
+//! a profile's robot, or with `--list`, what the log holds. Logs: a ROS 1 `.bag`, a ROS 2
+//! rosbag2 `.mcap`/`.db3` file or folder, or a `.csv` sample table (README, "Your own arm").
+
+use record::import::{self, Arm, ImportError, ImportOptions, SettleRule, Source};
+use record::ros::{Executed, LogTopics};
+use record::{Dataset, RecordError};
+use sim::{Mode, Profile, SimError};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use traj::Trajectory;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The log: a .bag, .mcap or .db3 file, a rosbag2 folder, or a .csv sample table.
+    log: PathBuf,
+    /// Robot profile: a built-in name (baxter) or a profile TOML file. It gives the joints,
+    /// their limits, the recording rate and the settle criterion.
+    #[arg(long, required_unless_present = "list")]
+    profile: Option<String>,
+    /// Output dataset file.
+    #[arg(long, required_unless_present = "list")]
+    out: Option<PathBuf>,
+    /// JointState topic (default: /joint_states, else the log's only JointState topic).
+    #[arg(long)]
+    joint_states: Option<String>,
+    /// Command topic: JointTrajectory, or a ROS 1 FollowJointTrajectoryActionGoal goal topic
+    /// (default: the log's only one).
+    #[arg(long)]
+    commands: Option<String>,
+    /// JointTrajectoryControllerState topic: reference and feedback (with --commands, the
+    /// feedback only).
+    #[arg(long)]
+    controller_state: Option<String>,
+    /// Payload at the gripper during the log (kg).
+    #[arg(long, default_value_t = 0.0)]
+    payload: f64,
+    /// Use the log (receive) time of every message instead of header.stamp.
+    #[arg(long)]
+    log_time: bool,
+    /// Longest allowed gap between feedback messages inside a recording (s).
+    #[arg(long, default_value_t = 0.1)]
+    max_gap: f64,
+    /// Inner controller mode the log was recorded in: position, position_w_id or torque.
+    #[arg(long, default_value = "position_w_id")]
+    mode: String,
+    /// Print every topic with its type, count, rate and joint names, and stop.
+    #[arg(long)]
+    list: bool,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ImportCmdError {
+    #[error(transparent)]
+    Import(#[from] ImportError),
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    #[error("--mode `{0}` is not one of position, position_w_id, torque")]
+    Mode(String),
+    #[error("{0} is required (unless --list)")]
+    Missing(&'static str),
+}
+
+/// Why `collect --bag` cannot write its log.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    #[error(transparent)]
+    Ros(#[from] record::ros::RosError),
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    #[error(
+        "--bag-hz {hz} must divide the control rate {control} Hz and be a multiple of the \
+             record rate {record} Hz"
+    )]
+    Hz { hz: u32, control: u32, record: u32 },
+}
+
+/// For `collect --bag`: checks the log's path, and returns by how much the control-rate
+/// sensor trace is thinned to log JointState at `hz`.
+pub fn log_every(bag: &Path, profile: &Profile, hz: u32) -> Result<usize, LogError> {
+    record::check_target(bag)?;
+    record::ros::is_ros1_path(bag)?;
+    let r = &profile.rates;
+    if hz == 0 || r.control_hz % hz != 0 || hz % r.record_hz != 0 {
+        let (control, record) = (r.control_hz, r.record_hz);
+        return Err(LogError::Hz {
+            hz,
+            control,
+            record,
+        });
+    }
+    Ok((r.control_hz / hz) as usize)
+}
+
+/// For `collect --bag`: writes `data`'s recordings, with their sensor traces `sensed`, as the
+/// log a real arm's recorder would hold, on the robot's usual topics (returned).
+pub fn write_log(bag: &Path, data: &Dataset, sensed: &[Trajectory]) -> Result<LogTopics, LogError> {
+    let topics = LogTopics::for_robot(&data.meta.robot, record::ros::is_ros1_path(bag)?);
+    let runs: Vec<Executed> = (data.records.iter().zip(sensed))
+        .map(|(r, s)| Executed {
+            command: &r.command,
+            desired: &r.desired,
+            sensed: s,
+        })
+        .collect();
+    record::ros::write_execution_log(bag, &topics, &runs, record::ros::DEFAULT_START_NS)?;
+    Ok(topics)
+}
+
+/// The arm and the settle rule of a profile.
+pub fn arm_of(profile: &Profile) -> Result<(Arm, SettleRule), SimError> {
+    let model = profile.model()?;
+    let arm = Arm {
+        robot: model.name().to_string(),
+        joints: model.joint_names().to_vec(),
+        limits: model.limits().to_vec(),
+        record_hz: f64::from(profile.rates.record_hz),
+    };
+    let s = &profile.settle;
+    let settle = SettleRule {
+        pos_tol: s.pos_tol,
+        dwell_s: s.dwell_s,
+        timeout_s: s.timeout_s,
+    };
+    Ok((arm, settle))
+}
+
+pub fn run(args: &Args) -> Result<(), ImportCmdError> {
+    if args.list {
+        return list(args);
+    }
+    let profile = args
+        .profile
+        .as_ref()
+        .ok_or(ImportCmdError::Missing("--profile"))?;
+    let out = args.out.as_ref().ok_or(ImportCmdError::Missing("--out"))?;
+    let mode =
+        Mode::from_name(&args.mode).ok_or_else(|| ImportCmdError::Mode(args.mode.clone()))?;
+    let profile = Profile::resolve(profile)?;
+    let (arm, settle) = arm_of(&profile)?;
+    record::check_target(out)?;
+    let options = ImportOptions {
+        joint_states: args.joint_states.clone(),
+        commands: args.commands.clone(),
+        controller_state: args.controller_state.clone(),
+        payload_kg: args.payload,
+        log_time: args.log_time,
+        max_gap_s: args.max_gap,
+        settle,
+        mode: mode.name().to_string(),
+    };
+    let start = Instant::now();
+    let (data, report) = import::import(&args.log, &arm, &options)?;
+    data.save(out)?;
+    let minutes: f64 = data
+        .records
+        .iter()
+        .map(|r| r.desired.duration())
+        .sum::<f64>()
+        / 60.0;
+    let from = match &report.source {
+        Source::Commands { commands, feedback } => {
+            format!("commands {commands}, feedback {feedback}")
+        }
+        Source::ControllerState { topic } => format!("controller state {topic}"),
+        Source::Csv => "CSV samples".to_string(),
+    };
+    println!(
+        "imported {} recordings ({minutes:.1} min of desired motion) of {} from {} ({from}) to {} in {:.1} s",
+        data.records.len(),
+        arm.robot,
+        args.log.display(),
+        out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    if report.duplicates > 0 {
+        println!(
+            "dropped {} feedback messages that repeat a stamp",
+            report.duplicates
+        );
+    }
+    for s in &report.skipped {
+        println!(
+            "skipped trajectory {} (t = {} ns): {}",
+            s.index, s.time_ns, s.reason
+        );
+    }
+    Ok(())
+}
+
+fn list(args: &Args) -> Result<(), ImportCmdError> {
+    let topics = import::list(&args.log)?;
+    println!("{}:", args.log.display());
+    for t in &topics {
+        let i = &t.info;
+        let rate = i
+            .rate_hz
+            .map_or_else(|| "-".to_string(), |r| format!("{r:.1} Hz"));
+        println!("  {}  {}  {} msgs  {rate}", i.topic, i.msg_type, i.count);
+        if !t.joints.is_empty() {
+            println!("    joints: {}", t.joints.join(", "));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,59 @@
+//! `foresight plan`: the paper's functional training motions for an arm, as trajectory CSV
+//! files a real robot can execute (and `plan.json`, their summary).
+
+use crate::cmd::collect::load_profile;
+use record::RecordError;
+use sim::SimError;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Plant profile: a built-in name (baxter, sawyer) or a profile TOML file (default: baxter).
+    #[arg(long)]
+    profile: Option<String>,
+    /// Robot time of motions to plan (minutes); the paper uses 45.
+    #[arg(long, default_value_t = 45.0)]
+    minutes: f64,
+    /// Seed of the motion generator (the same seed gives the motions `collect` runs).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output folder: `motion_0000.csv`, … and `plan.json`.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    #[error("--minutes {0} must be positive and at most 600")]
+    Minutes(f64),
+}
+
+pub fn run(args: &Args) -> Result<(), PlanError> {
+    if !(args.minutes > 0.0 && args.minutes <= 600.0) {
+        return Err(PlanError::Minutes(args.minutes));
+    }
+    let profile = load_profile(&args.profile)?;
+    let plan = sim::plan(&profile, args.minutes, args.seed)?;
+    plan.save(&args.out)?;
+    let s = &plan.summary;
+    let speeds: Vec<String> = s
+        .speeds
+        .iter()
+        .map(|(v, n)| format!("{n} at {v} rad/s"))
+        .collect();
+    println!(
+        "planned {} motions for {} ({:.1} min; {}), within the limits with a {:.0} % margin, \
+         into {}",
+        s.count,
+        s.robot,
+        s.total_s / 60.0,
+        speeds.join(", "),
+        100.0 * s.limit_margin,
+        args.out.display()
+    );
+    Ok(())
+}

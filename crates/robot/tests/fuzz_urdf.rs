@@ -1,0 +1,304 @@
+//! Mutation fuzzing of the URDF loader (urdf-rs underneath, then Foresight's checks and
+//! builder): a seeded loop mutates valid URDFs (bytes flipped, ranges cut or doubled, XML
+//! tokens and extreme numbers spliced in, names swapped, deep nesting, truncation) and loads
+//! each one. Every case must end in a model or a typed [`RobotError`], never a panic, and a
+//! model that loads must give finite FK, gravity, mass matrix and ABA at q = 0.
+//!
+//! `cargo test` runs a short campaign (3,000 cases). The long one:
+//! `FORESIGHT_FUZZ_CASES=1000000 cargo test --release -p robot --test fuzz_urdf -- --nocapture`
+//! (`FORESIGHT_FUZZ_SEED` picks another seed); it prints the counts recorded in BENCHMARKS.md.
+//! A hang would show as a test that never ends; the slowest case is printed.
+
+mod common;
+
+use robot::{aba, crba, fk, gravity, Data, Model, RobotError};
+use std::collections::BTreeMap;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::time::{Duration, Instant};
+
+/// A small arm using most of what the loader reads: a fixed path from the base, revolute and
+/// continuous joints, a locked side branch, a fixed tool, visuals, a Gazebo tag, a mimic and a
+/// URDF 1.2 acceleration limit.
+const SMALL: &str = r#"<?xml version="1.0"?>
+<robot name="fuzz" version="1.2">
+  <!-- a comment -->
+  <link name="world"/>
+  <link name="base"><inertial><origin xyz="0 0 0.05" rpy="0 0 0"/><mass value="2.0"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="upper"><inertial><origin xyz="0 0 0.2" rpy="0.1 0 0"/><mass value="1.5"/>
+    <inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.02" iyz="0" izz="0.005"/></inertial>
+    <visual><origin xyz="0 0 0.2"/><geometry><cylinder radius="0.04" length="0.4"/></geometry>
+    <material name="red"><color rgba="1 0 0 1"/></material></visual></link>
+  <link name="lower"><inertial><origin xyz="0.1 0 0"/><mass value="0.8"/>
+    <inertia ixx="0.004" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <collision><geometry><box size="0.2 0.05 0.05"/></geometry></collision></link>
+  <link name="wrist"><inertial><mass value="0.3"/>
+    <inertia ixx="0.0004" ixy="0" ixz="0" iyy="0.0004" iyz="0" izz="0.0003"/></inertial></link>
+  <link name="camera"><inertial><mass value="1e-4"/>
+    <inertia ixx="1e-8" ixy="1e-8" ixz="1e-8" iyy="1e-8" iyz="1e-8" izz="1e-8"/></inertial></link>
+  <link name="side"><inertial><mass value="0.2"/>
+    <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
+  <link name="tool"/>
+  <joint name="mount" type="fixed"><parent link="world"/><child link="base"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0.7854"/></joint>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
+    <limit lower="-2.5" upper="2.5" effort="40" velocity="1.5" acceleration="8"/></joint>
+  <joint name="elbow" type="revolute"><parent link="upper"/><child link="lower"/>
+    <origin xyz="0 0 0.4" rpy="-1.5707963 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="20" velocity="2"/><dynamics damping="0.7"/></joint>
+  <joint name="twist" type="continuous"><parent link="lower"/><child link="wrist"/>
+    <origin xyz="0.2 0 0"/><axis xyz="1 0 0"/><limit effort="5" velocity="4"/>
+    <mimic joint="elbow" multiplier="1" offset="0"/></joint>
+  <joint name="cam" type="fixed"><parent link="wrist"/><child link="camera"/>
+    <origin xyz="0.01 0.02 0.03" rpy="0 -1.5707963 0"/></joint>
+  <joint name="pan" type="revolute"><parent link="upper"/><child link="side"/>
+    <origin xyz="0 0.1 0.1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="flange" type="fixed"><parent link="wrist"/><child link="tool"/>
+    <origin xyz="0.05 0 0"/></joint>
+  <gazebo reference="upper"><gravity>0</gravity></gazebo>
+  <transmission name="t"><type>transmission_interface/SimpleTransmission</type></transmission>
+</robot>
+"#;
+
+/// Pieces spliced in: XML structure, URDF keywords and numbers at the edges of the checks.
+const TOKENS: &[&str] = &[
+    "<",
+    ">",
+    "/>",
+    "</",
+    "\"",
+    "'",
+    "=",
+    "&amp;",
+    "&lt;",
+    "&#0;",
+    "&#x1F600;",
+    "&#xFFFFFFFF;",
+    "&unknown;",
+    "<!--",
+    "-->",
+    "<![CDATA[",
+    "]]>",
+    "<?xml?>",
+    "<!DOCTYPE robot>",
+    "</link>",
+    "</joint>",
+    "</robot>",
+    "<link name=\"base\"/>",
+    "<link name=\"tool\">",
+    "<joint name=\"shoulder\" type=\"revolute\">",
+    "<parent link=\"tool\"/>",
+    "<child link=\"base\"/>",
+    "<child link=\"world\"/>",
+    "type=\"continuous\"",
+    "type=\"fixed\"",
+    "type=\"prismatic\"",
+    "type=\"floating\"",
+    "type=\"planar\"",
+    "type=\"spherical\"",
+    "type=\"bogus\"",
+    "version=\"1.2\"",
+    "version=\"9.9\"",
+    "quat_xyzw=\"0 0 0 1\"",
+    "quat_xyzw=\"0 0 0 0\"",
+    "nan",
+    "NaN",
+    "inf",
+    "-inf",
+    "1e308",
+    "-1e308",
+    "1e309",
+    "1e-320",
+    "-0",
+    "0",
+    "-1",
+    "1e3",
+    "1001",
+    "1e6",
+    "1000001",
+    "0x10",
+    "1,5",
+    " ",
+    "\n",
+    "\u{0}",
+    "\u{FEFF}",
+    "é",
+    "<mass value=\"-1\"/>",
+    "<inertia ixx=\"-1\"/>",
+    "<axis xyz=\"0 0 0\"/>",
+    "<limit lower=\"1\" upper=\"-1\" effort=\"-1\" velocity=\"-1\"/>",
+];
+
+/// SplitMix64: deterministic for a seed, no RNG crate needed.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `0..n` (`n > 0`).
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+}
+
+/// One random edit of `doc`.
+fn mutate(doc: &mut Vec<u8>, rng: &mut Rng) {
+    let len = doc.len().max(1);
+    let at = rng.below(len).min(doc.len());
+    match rng.below(8) {
+        0 if !doc.is_empty() => doc[at.min(doc.len() - 1)] = rng.next() as u8,
+        1 => {
+            let end = (at + 1 + rng.below(32)).min(doc.len());
+            doc.drain(at..end);
+        }
+        2 => {
+            let end = (at + 1 + rng.below(64)).min(doc.len());
+            let piece = doc[at..end].to_vec();
+            let to = rng.below(doc.len() + 1);
+            doc.splice(to..to, piece);
+        }
+        3 | 4 => {
+            let token = TOKENS[rng.below(TOKENS.len())].as_bytes();
+            doc.splice(at..at, token.iter().copied());
+        }
+        5 => {
+            // Replace the number starting at or after `at` by a token.
+            let Some(start) = doc[at..].iter().position(u8::is_ascii_digit) else {
+                return;
+            };
+            let start = at + start;
+            let end = start
+                + doc[start..]
+                    .iter()
+                    .position(|c| !(c.is_ascii_digit() || b".eE-+".contains(c)))
+                    .unwrap_or(doc.len() - start);
+            let token = TOKENS[rng.below(TOKENS.len())].as_bytes();
+            doc.splice(start..end, token.iter().copied());
+        }
+        6 => {
+            // Deep nesting, around the depth bound.
+            let depth = [10, 63, 64, 65, 200, 5_000][rng.below(6)];
+            let open = "<a>".repeat(depth) + &"</a>".repeat(rng.below(2) * depth);
+            doc.splice(at..at, open.bytes());
+        }
+        _ => doc.truncate(at),
+    }
+}
+
+/// Loads `xml` and, if it loads, runs the algorithms at q = 0; `Err` only for a typed error.
+fn exercise(xml: &str, base: &str, tip: &str) -> Result<(), RobotError> {
+    let model = Model::from_urdf_str(xml, base, tip)?;
+    let q = vec![0.0; model.nq()];
+    let mut data = Data::new(&model);
+    fk(&model, &mut data, &q)?;
+    let frames_finite = (0..model.frame_count())
+        .all(|f| data.frame(f).to_homogeneous().iter().all(|x| x.is_finite()));
+    assert!(frames_finite, "FK not finite");
+    assert!(
+        gravity(&model, &mut data, &q)?
+            .iter()
+            .all(|x| x.is_finite()),
+        "g not finite"
+    );
+    assert!(
+        crba(&model, &mut data, &q)?.iter().all(|x| x.is_finite()),
+        "M not finite"
+    );
+    assert!(
+        aba(&model, &mut data, &q, &q, &q)?
+            .iter()
+            .all(|x| x.is_finite()),
+        "ABA not finite"
+    );
+    Ok(())
+}
+
+/// The variant name of an error, for the tally.
+fn kind(e: &RobotError) -> String {
+    let debug = format!("{e:?}");
+    debug
+        .split(|c: char| !c.is_alphanumeric())
+        .next()
+        .unwrap_or_default()
+        .to_string()
+}
+
+fn env_or(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+#[test]
+fn mutated_urdfs_never_panic() {
+    let cases = env_or("FORESIGHT_FUZZ_CASES", 3_000);
+    let seed = env_or("FORESIGHT_FUZZ_SEED", 20_240_612);
+    let sawyer = String::from_utf8(common::read_fixture("robots/sawyer.urdf")).unwrap();
+    let seeds: [(&str, &str, &str); 2] =
+        [(SMALL, "world", "tool"), (&sawyer, "base", "right_hand")];
+    for (xml, base, tip) in seeds {
+        exercise(xml, base, tip).expect("the seeds are valid");
+    }
+    let links = [
+        "world", "base", "upper", "lower", "wrist", "camera", "side", "tool", "nowhere",
+    ];
+    let mut rng = Rng(seed);
+    let (mut loaded, mut panics) = (0u64, 0u64);
+    let mut errors: BTreeMap<String, u64> = BTreeMap::new();
+    let (mut slowest, mut slowest_case) = (Duration::ZERO, 0);
+    let started = Instant::now();
+    for case in 0..cases {
+        // Mostly the small arm; every 16th case the 16 kB Sawyer file.
+        let (xml, mut base, mut tip) = seeds[usize::from(case % 16 == 15)];
+        let mut doc = xml.as_bytes().to_vec();
+        for _ in 0..1 + rng.below(4) {
+            mutate(&mut doc, &mut rng);
+        }
+        if rng.below(8) == 0 {
+            base = links[rng.below(links.len())];
+            tip = links[rng.below(links.len())];
+        }
+        let text = String::from_utf8_lossy(&doc);
+        let t = Instant::now();
+        let outcome = catch_unwind(AssertUnwindSafe(|| exercise(&text, base, tip)));
+        let took = t.elapsed();
+        if took > slowest {
+            (slowest, slowest_case) = (took, case);
+        }
+        match outcome {
+            Ok(Ok(())) => loaded += 1,
+            Ok(Err(e)) => {
+                assert!(!e.to_string().is_empty());
+                *errors.entry(kind(&e)).or_default() += 1;
+            }
+            Err(_) => {
+                panics += 1;
+                eprintln!("case {case} (seed {seed}) panicked on:\n{text}");
+            }
+        }
+    }
+    let secs = started.elapsed().as_secs_f64();
+    eprintln!(
+        "fuzz_urdf: {cases} cases in {secs:.1} s ({:.0}/s), seed {seed}: {loaded} loaded, {} typed errors, {panics} panics; slowest case {slowest_case}: {:.1} ms",
+        cases as f64 / secs,
+        errors.values().sum::<u64>(),
+        slowest.as_secs_f64() * 1e3
+    );
+    eprintln!("fuzz_urdf: errors by kind: {errors:?}");
+    assert_eq!(panics, 0);
+    // The mutations must reach both outcomes, or the campaign tests nothing.
+    assert!(loaded > cases / 20, "{loaded} of {cases} loaded");
+    assert!(
+        errors.len() >= 8,
+        "only {} kinds of error: {errors:?}",
+        errors.len()
+    );
+}
