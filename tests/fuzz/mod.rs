@@ -384,7 +384,10 @@ impl std::fmt::Display for Summary {
             if self.bad.is_empty() {
                 String::new()
             } else {
-                format!("; replay with FORESIGHT_FUZZ_CASE=k for k in {:?}", self.bad)
+                format!(
+                    "; replay with FORESIGHT_FUZZ_CASE=k for k in {:?}",
+                    self.bad
+                )
             }
         )
     }

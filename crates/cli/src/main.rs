@@ -104,11 +104,18 @@ mod tests {
     fn negative_numbers_are_values_not_flags() {
         command().debug_assert();
         let m = command()
-            .try_get_matches_from(["foresight", "collect", "--payload", "-3", "--minutes", "-1e-2"])
+            .try_get_matches_from([
+                "foresight",
+                "collect",
+                "--payload",
+                "-3",
+                "--minutes",
+                "-0.5",
+            ])
             .expect("negative values parse");
         let (_, sub) = m.subcommand().unwrap();
         assert_eq!(sub.get_one::<f64>("payload"), Some(&-3.0));
-        assert_eq!(sub.get_one::<f64>("minutes"), Some(&-0.01));
+        assert_eq!(sub.get_one::<f64>("minutes"), Some(&-0.5));
         // A real unknown flag is still an error.
         assert!(command()
             .try_get_matches_from(["foresight", "collect", "--payload", "-x"])

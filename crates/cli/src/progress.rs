@@ -47,6 +47,11 @@ fn due(last: Option<Instant>, now: Instant) -> bool {
 
 /// One plain progress line: elapsed time, stage, count (when the length is known) and message.
 fn line(elapsed: Duration, prefix: &str, pos: u64, len: Option<u64>, msg: &str) -> String {
+    // A message that repeats the stage name (`collect: 165 trajectories`) says it once.
+    let msg = match msg.strip_prefix(prefix) {
+        Some(rest) if !prefix.is_empty() => rest.trim_start_matches([':', ' ']),
+        _ => msg,
+    };
     let count = len.filter(|&l| l > 0).map(|l| format!("{pos}/{l}"));
     let mut parts = vec![format!("[{:>5.0} s]", elapsed.as_secs_f64())];
     parts.extend(
@@ -98,13 +103,15 @@ impl Bar {
         self.bar.set_prefix(prefix);
     }
 
+    /// Ends the stage where it is (an early-stopped training shows the epochs it ran, not a
+    /// full bar).
     pub fn finish(&self) {
-        self.bar.finish();
+        self.bar.abandon();
         self.log(true);
     }
 
     pub fn finish_with_message(&self, msg: impl Into<Cow<'static, str>>) {
-        self.bar.finish_with_message(msg);
+        self.bar.abandon_with_message(msg);
         self.log(true);
     }
 
@@ -197,12 +204,28 @@ mod tests {
         let s = line(Duration::from_secs(42), "fc", 12, Some(60), "val 1.2e-3");
         assert_eq!(s, "[   42 s] fc 12/60 val 1.2e-3");
         assert_eq!(
-            line(Duration::from_secs(3), "", 0, None, "calibrate: baseline protocol"),
+            line(
+                Duration::from_secs(3),
+                "",
+                0,
+                None,
+                "calibrate: baseline protocol"
+            ),
             "[    3 s] calibrate: baseline protocol"
         );
         assert_eq!(
             line(Duration::from_secs(7), "collect", 5, Some(744), ""),
             "[    7 s] collect 5/744"
+        );
+        assert_eq!(
+            line(
+                Duration::from_secs(9),
+                "collect",
+                165,
+                Some(165),
+                "collect: 165 trajectories"
+            ),
+            "[    9 s] collect 165/165 165 trajectories"
         );
     }
 

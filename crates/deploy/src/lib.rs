@@ -9,7 +9,9 @@
 //!   [`Net::step`] for streaming or a whole trajectory with [`Net::run`];
 //! - [`feedforward()`] ([`feedforward`]): desired trajectory → commands, with the
 //!   Savitzky–Golay filter, the goal blend and the joint limits;
-//! - [`window`]: the 6N-element input window shared with training.
+//! - [`window`]: the 6N-element input window shared with training;
+//! - [`Stepper`] ([`stream`]): one window in, one clamped command out, for a real-time loop
+//!   (no allocation, no lock, no panic).
 
 pub mod arch;
 mod error;
@@ -18,6 +20,7 @@ pub mod model_file;
 pub mod net;
 mod norm;
 mod params;
+pub mod stream;
 pub mod testing;
 pub mod window;
 
@@ -28,3 +31,4 @@ pub use model_file::{ModelFile, RobotInfo, TrainInfo, MODEL_VERSION};
 pub use net::{Net, StepFault, Workspace};
 pub use norm::Norm;
 pub use params::{Param, Params};
+pub use stream::{clamp_command, fill_window, Clamped, Sample, Stepper};

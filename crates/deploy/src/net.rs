@@ -32,12 +32,16 @@ const LANES: usize = 16;
 /// Windows [`Net::run`] processes together (the block size of every buffer in [`Workspace`]).
 const BLOCK: usize = 32;
 
-/// Windows a [`Dense`] layer computes together, sharing each load of a weight block.
+/// Windows a [`Dense`] layer computes together, sharing each load of a weight block
+/// ([`Dense::four`]).
 const ROWS: usize = 4;
 
-/// LTI filters (one input, one block of outputs each) run together through a block of windows,
-/// enough independent recursions to hide each one's latency.
+/// LTI filters (one input into one block of outputs each) run together through a block of
+/// windows ([`Lti::block`]): enough independent recursions to hide each one's latency.
 const CHAINS: usize = 4;
+
+// The kernels below are written out for four rows and four chains.
+const _: () = assert!(ROWS == 4 && CHAINS == 4);
 
 /// A Linear layer with its weight stored transposed (in × out), the out dimension padded with
 /// zeros to a multiple of [`LANES`], so each block of outputs accumulates in registers.
@@ -48,7 +52,6 @@ struct Dense {
     /// Bias, `np` (padded).
     b: Vec<f32>,
     ni: usize,
-    no: usize,
 }
 
 impl Dense {
@@ -64,7 +67,7 @@ impl Dense {
         }
         let mut bp = vec![0f32; np];
         bp[..no].copy_from_slice(&b.data);
-        Ok(Dense { wt, b: bp, ni, no })
+        Ok(Dense { wt, b: bp, ni })
     }
 
     /// Padded output width: the row stride of this layer's outputs.
@@ -76,41 +79,71 @@ impl Dense {
     /// [`Dense::np`] apart in `y`, through a ReLU when `relu`.
     #[inline(always)]
     fn apply(&self, x: &[f32], xs: usize, rows: usize, y: &mut [f32], relu: bool) {
+        let np = self.np();
         let mut r = 0;
         while r + ROWS <= rows {
-            self.rows::<ROWS>(x, xs, r, y, relu);
+            let row = |k: usize| &x[(r + k) * xs..][..self.ni];
+            let yr = &mut y[r * np..(r + ROWS) * np];
+            self.four([row(0), row(1), row(2), row(3)], yr, relu);
             r += ROWS;
         }
         for r in r..rows {
-            self.rows::<1>(x, xs, r, y, relu);
+            self.one(&x[r * xs..][..self.ni], &mut y[r * np..][..np], relu);
         }
     }
 
-    /// Rows `r0 .. r0 + R`. Each output is its bias plus Σ_i w_oi x_i, summed in input order,
-    /// so it does not depend on how many rows are computed together.
+    /// One row: each block of outputs accumulates over the inputs in registers.
     #[inline(always)]
-    fn rows<const R: usize>(&self, x: &[f32], xs: usize, r0: usize, y: &mut [f32], relu: bool) {
+    fn one(&self, x: &[f32], y: &mut [f32], relu: bool) {
         let np = self.np();
-        let xr: [&[f32]; R] = std::array::from_fn(|r| &x[(r0 + r) * xs..][..self.ni]);
         for o0 in (0..np).step_by(LANES) {
-            let bias: &[f32; LANES] = self.b[o0..o0 + LANES].try_into().expect("LANES");
-            let mut acc = [*bias; R];
-            for (i, row) in self.wt.chunks_exact(np).enumerate() {
-                let w: &[f32; LANES] = row[o0..o0 + LANES].try_into().expect("LANES");
-                for (a, x) in acc.iter_mut().zip(&xr) {
-                    let xi = x[i];
-                    for k in 0..LANES {
-                        a[k] += w[k] * xi;
-                    }
-                }
+            let mut acc = [0f32; LANES];
+            acc.copy_from_slice(&self.b[o0..o0 + LANES]);
+            for (row, &xi) in self.wt.chunks_exact(np).zip(x) {
+                let w = &row[o0..o0 + LANES];
+                axpy(&mut acc, w, xi);
             }
-            for (r, a) in acc.iter().enumerate() {
-                let out = &mut y[(r0 + r) * np + o0..][..LANES];
-                for (o, v) in out.iter_mut().zip(a) {
-                    *o = if relu { v.max(0.0) } else { *v };
-                }
+            store(&acc, &mut y[o0..o0 + LANES], relu);
+        }
+    }
+
+    /// Four rows at once, each weight block loaded once for all four; the same sums in the
+    /// same order as [`Dense::one`].
+    #[inline(always)]
+    fn four(&self, x: [&[f32]; ROWS], y: &mut [f32], relu: bool) {
+        let np = self.np();
+        for o0 in (0..np).step_by(LANES) {
+            let mut a0 = [0f32; LANES];
+            a0.copy_from_slice(&self.b[o0..o0 + LANES]);
+            let (mut a1, mut a2, mut a3) = (a0, a0, a0);
+            let xs = x[0].iter().zip(x[1]).zip(x[2]).zip(x[3]);
+            for (row, (((&x0, &x1), &x2), &x3)) in self.wt.chunks_exact(np).zip(xs) {
+                let w = &row[o0..o0 + LANES];
+                axpy(&mut a0, w, x0);
+                axpy(&mut a1, w, x1);
+                axpy(&mut a2, w, x2);
+                axpy(&mut a3, w, x3);
+            }
+            for (r, a) in [a0, a1, a2, a3].iter().enumerate() {
+                store(a, &mut y[r * np + o0..r * np + o0 + LANES], relu);
             }
         }
+    }
+}
+
+/// acc += w · x, lane by lane (a multiply, then an add: no fused multiply-add).
+#[inline(always)]
+fn axpy(acc: &mut [f32; LANES], w: &[f32], x: f32) {
+    for k in 0..LANES {
+        acc[k] += w[k] * x;
+    }
+}
+
+/// Writes a block of outputs, through a ReLU when `relu`.
+#[inline(always)]
+fn store(acc: &[f32; LANES], y: &mut [f32], relu: bool) {
+    for (o, v) in y.iter_mut().zip(acc) {
+        *o = if relu { v.max(0.0) } else { *v };
     }
 }
 
@@ -189,6 +222,9 @@ struct LtiState {
     y1: Vec<f32>,
     /// y_oi(t − 2), (ni × np).
     y2: Vec<f32>,
+    /// True when `y2` holds y_oi(t − 1) and `y1` y_oi(t − 2) (after an odd number of single
+    /// steps, which swap the two instead of copying).
+    flip: bool,
 }
 
 // The recursion below is written for the paper's block orders.
@@ -230,72 +266,140 @@ impl Lti {
             u1: vec![0f32; self.ni],
             y1: vec![0f32; n],
             y2: vec![0f32; n],
+            flip: false,
         }
     }
 
     /// The filter over `rows` time steps: inputs u (row t at `u[t · us ..]`) → outputs
     /// y_o(t) = Σ_i y_oi(t) into `y` (rows of [`Lti::padded`]), where
     /// y_oi(t) = b0 u_i(t) + b1 u_i(t−1) − a1 y_oi(t−1) − a2 y_oi(t−2), evaluated left to right
-    /// and summed in input order.
+    /// and summed in input order. One step sums over the inputs in registers; a block runs
+    /// [`CHAINS`] inputs' recursions through all its steps at once, their states in registers.
     #[inline(always)]
     fn run(&self, u: &[f32], us: usize, rows: usize, s: &mut LtiState, y: &mut [f32]) {
-        y[..rows * self.padded()].fill(0.0);
-        let mut i = 0;
-        while i + CHAINS <= self.ni {
-            self.chains::<CHAINS>(i, u, us, rows, s, y);
-            i += CHAINS;
+        match rows {
+            0 => return,
+            1 => self.step(&u[..self.ni], s, y),
+            _ => self.block(u, us, rows, s, y),
         }
-        for i in i..self.ni {
-            self.chains::<1>(i, u, us, rows, s, y);
+        s.u1.copy_from_slice(&u[(rows - 1) * us..][..self.ni]);
+    }
+
+    /// One step: y_oi(t) overwrites y_oi(t − 2), then the two swap roles (`flip`).
+    #[inline(always)]
+    fn step(&self, u: &[f32], s: &mut LtiState, y: &mut [f32]) {
+        let np = self.padded();
+        let [b0, b1, a1, a2] = &self.c;
+        let (prev, older) = if s.flip {
+            (&s.y2, &mut s.y1)
+        } else {
+            (&s.y1, &mut s.y2)
+        };
+        for o0 in (0..np).step_by(LANES) {
+            let mut acc = [0f32; LANES];
+            for (i, (&ui, &u1i)) in u.iter().zip(&s.u1).enumerate() {
+                let r = i * np + o0..i * np + o0 + LANES;
+                let lane = |v: &[f32]| -> [f32; LANES] { v[r.clone()].try_into().expect("LANES") };
+                let (b0, b1, a1, a2, y1) = (lane(b0), lane(b1), lane(a1), lane(a2), lane(prev));
+                let y2: &mut [f32; LANES] = (&mut older[r.clone()]).try_into().expect("LANES");
+                for k in 0..LANES {
+                    let v = b0[k] * ui + b1[k] * u1i - a1[k] * y1[k] - a2[k] * y2[k];
+                    y2[k] = v;
+                    acc[k] += v;
+                }
+            }
+            y[o0..o0 + LANES].copy_from_slice(&acc);
         }
-        if rows > 0 {
-            s.u1.copy_from_slice(&u[(rows - 1) * us..][..self.ni]);
+        s.flip = !s.flip;
+    }
+
+    /// Several steps, [`CHAINS`] inputs at a time, each output block at a time.
+    #[inline(always)]
+    fn block(&self, u: &[f32], us: usize, rows: usize, s: &mut LtiState, y: &mut [f32]) {
+        let np = self.padded();
+        y[..rows * np].fill(0.0);
+        for o0 in (0..np).step_by(LANES) {
+            let mut i = 0;
+            while i + CHAINS <= self.ni {
+                let mut c = [i, i + 1, i + 2, i + 3].map(|i| Chain::load(self, s, i, o0));
+                for (ut, out) in u.chunks(us).zip(y.chunks_exact_mut(np)).take(rows) {
+                    let (ut, out) = (&ut[i..i + CHAINS], &mut out[o0..o0 + LANES]);
+                    let mut acc: [f32; LANES] = (&*out).try_into().expect("LANES");
+                    c[0].step(ut[0], &mut acc);
+                    c[1].step(ut[1], &mut acc);
+                    c[2].step(ut[2], &mut acc);
+                    c[3].step(ut[3], &mut acc);
+                    out.copy_from_slice(&acc);
+                }
+                c.iter().for_each(|c| c.save(s));
+                i += CHAINS;
+            }
+            for i in i..self.ni {
+                let mut c = Chain::load(self, s, i, o0);
+                for (ut, out) in u.chunks(us).zip(y.chunks_exact_mut(np)).take(rows) {
+                    let out = &mut out[o0..o0 + LANES];
+                    let mut acc: [f32; LANES] = (&*out).try_into().expect("LANES");
+                    c.step(ut[i], &mut acc);
+                    out.copy_from_slice(&acc);
+                }
+                c.save(s);
+            }
+        }
+        s.flip = false;
+    }
+}
+
+/// One input's filters into one block of [`LANES`] outputs, with their coefficients and state.
+#[derive(Clone, Copy)]
+struct Chain {
+    /// Where its lanes sit in the (ni × np) tables.
+    at: usize,
+    /// b0, b1, a1, a2.
+    c: [[f32; LANES]; 4],
+    /// y(t − 1), y(t − 2).
+    y1: [f32; LANES],
+    y2: [f32; LANES],
+    /// u(t − 1).
+    u1: f32,
+}
+
+impl Chain {
+    #[inline(always)]
+    fn load(l: &Lti, s: &LtiState, i: usize, o0: usize) -> Chain {
+        let at = i * l.padded() + o0;
+        let lane = |v: &[f32]| -> [f32; LANES] { v[at..at + LANES].try_into().expect("LANES") };
+        let (y1, y2) = if s.flip {
+            (&s.y2, &s.y1)
+        } else {
+            (&s.y1, &s.y2)
+        };
+        Chain {
+            at,
+            c: [lane(&l.c[0]), lane(&l.c[1]), lane(&l.c[2]), lane(&l.c[3])],
+            y1: lane(y1),
+            y2: lane(y2),
+            u1: s.u1[i],
         }
     }
 
-    /// Inputs `i0 .. i0 + G` through the block, each block of outputs at a time, their states
-    /// in registers; each input's contribution is added in input order.
+    /// Writes the state back, unflipped (`y1` holds y(t − 1)).
     #[inline(always)]
-    fn chains<const G: usize>(
-        &self,
-        i0: usize,
-        u: &[f32],
-        us: usize,
-        rows: usize,
-        s: &mut LtiState,
-        y: &mut [f32],
-    ) {
-        let np = self.padded();
-        for o0 in (0..np).step_by(LANES) {
-            let at = |g: usize| (i0 + g) * np + o0;
-            let lane = |v: &[f32], g: usize| -> [f32; LANES] {
-                v[at(g)..][..LANES].try_into().expect("LANES")
-            };
-            let c: [[[f32; LANES]; 4]; G] =
-                std::array::from_fn(|g| std::array::from_fn(|j| lane(&self.c[j], g)));
-            let mut y1: [[f32; LANES]; G] = std::array::from_fn(|g| lane(&s.y1, g));
-            let mut y2: [[f32; LANES]; G] = std::array::from_fn(|g| lane(&s.y2, g));
-            let mut u1: [f32; G] = std::array::from_fn(|g| s.u1[i0 + g]);
-            for (ut, out) in u.chunks(us).zip(y.chunks_exact_mut(np)).take(rows) {
-                let ut = &ut[i0..i0 + G];
-                let out: &mut [f32; LANES] = (&mut out[o0..o0 + LANES]).try_into().expect("LANES");
-                for g in 0..G {
-                    let [b0, b1, a1, a2] = &c[g];
-                    let (ui, u1i) = (ut[g], u1[g]);
-                    for k in 0..LANES {
-                        let v = b0[k] * ui + b1[k] * u1i - a1[k] * y1[g][k] - a2[k] * y2[g][k];
-                        y2[g][k] = y1[g][k];
-                        y1[g][k] = v;
-                        out[k] += v;
-                    }
-                    u1[g] = ui;
-                }
-            }
-            for g in 0..G {
-                s.y1[at(g)..][..LANES].copy_from_slice(&y1[g]);
-                s.y2[at(g)..][..LANES].copy_from_slice(&y2[g]);
-            }
+    fn save(&self, s: &mut LtiState) {
+        s.y1[self.at..self.at + LANES].copy_from_slice(&self.y1);
+        s.y2[self.at..self.at + LANES].copy_from_slice(&self.y2);
+    }
+
+    /// y(t) = b0 u(t) + b1 u(t − 1) − a1 y(t − 1) − a2 y(t − 2), added to `acc`.
+    #[inline(always)]
+    fn step(&mut self, u: f32, acc: &mut [f32; LANES]) {
+        let [b0, b1, a1, a2] = &self.c;
+        for k in 0..LANES {
+            let v = b0[k] * u + b1[k] * self.u1 - a1[k] * self.y1[k] - a2[k] * self.y2[k];
+            self.y2[k] = self.y1[k];
+            self.y1[k] = v;
+            acc[k] += v;
         }
+        self.u1 = u;
     }
 }
 
@@ -507,6 +611,7 @@ impl Net {
                 s.u1.fill(0.0);
                 s.y1.fill(0.0);
                 s.y2.fill(0.0);
+                s.flip = false;
             }
         }
     }
@@ -733,6 +838,14 @@ pub enum StepFault {
         /// Output values the model gives (2N).
         need_out: usize,
     },
+    /// A sample handed to [`crate::stream::fill_window`] has the wrong number of joints.
+    #[error("step: a sample of {got} values; the model has {need} joints")]
+    Joints {
+        /// Values given.
+        got: usize,
+        /// Joints of the model (N).
+        need: usize,
+    },
     /// A value that must be finite is not.
     #[error(
         "non-finite value in {} at row {row}, column {col}",
@@ -751,7 +864,7 @@ pub enum StepFault {
 impl From<StepFault> for DeployError {
     fn from(f: StepFault) -> DeployError {
         match f {
-            StepFault::Length { .. } => DeployError::Data(f.to_string()),
+            StepFault::Length { .. } | StepFault::Joints { .. } => DeployError::Data(f.to_string()),
             StepFault::NonFinite { output, row, col } => DeployError::NonFinite {
                 what: if output {
                     "model output"

@@ -6,9 +6,9 @@
 //! most the velocity limit, every |acceleration| at most the acceleration limit where there is
 //! one, and every value is finite. A forward model (FIN) is always refused.
 
+mod common;
 #[path = "../../../tests/fuzz/mod.rs"]
 mod fuzz;
-mod common;
 
 use deploy::{feedforward, Arch, DeployError, Net};
 use fuzz::Rng;

@@ -4,9 +4,9 @@
 //! finite output or a typed error, and writes itself back; never a panic or a hang. The long
 //! run's counts are in BENCHMARKS.md ("Fuzzing").
 
+mod common;
 #[path = "../../../tests/fuzz/mod.rs"]
 mod fuzz;
-mod common;
 
 use deploy::{Arch, DeployError, ModelFile, Net};
 use std::path::Path;

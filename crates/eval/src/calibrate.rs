@@ -329,7 +329,7 @@ impl CalibrationReport {
         let row = |s: &mut String, name: &str, f: &Figures, paper: [f64; 4]| {
             let _ = writeln!(
                 s,
-                "{name:<15} {:>7.4} ±{:<7.4} ({:<5}) {:>7.4} ±{:<7.4} ({:<5}) {:>6.3} ±{:<6.3} ({:<5}) {:>6.3} ±{:<6.3} ({:<5})",
+                "{name:<15} {:>7.4} ±{:<7.4} {:<7} {:>7.4} ±{:<7.4} {:<7} {:>6.3} ±{:<6.3} {:<7} {:>6.3} ±{:<6.3} {:<7}",
                 f.pos.mean, f.pos.ci95, fmt_paper(paper[0]),
                 f.vel.mean, f.vel.ci95, fmt_paper(paper[1]),
                 f.eef_cm.mean, f.eef_cm.ci95, fmt_paper(paper[2]),
@@ -400,10 +400,12 @@ impl CalibrationReport {
     }
 }
 
+/// The paper's value in brackets, `(0.75)`, or `(-)` where it gives none; padded outside the
+/// brackets by the caller.
 fn fmt_paper(v: f64) -> String {
     if v.is_nan() {
-        "-".to_string()
+        "(-)".to_string()
     } else {
-        format!("{v}")
+        format!("({v})")
     }
 }

@@ -330,3 +330,20 @@ fn the_quick_protocol_runs_end_to_end_and_writes_a_report() {
     eval::write_report(dir.path(), &results, Some(&examples)).unwrap();
     assert!(dir.path().join("REPORT.md").exists() && dir.path().join("fig_pregrasp.png").exists());
 }
+
+#[test]
+fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
+    let profile = Profile::baxter();
+    let motions = eval::calibrate::eval_motions(&profile, 2, 1.0, SEED).unwrap();
+    let sim = sim::Simulator::new(&profile, 0.0).unwrap();
+    let opts = eval::experiments::ilc::IlcOptions::default();
+    for m in &motions {
+        let l = eval::experiments::ilc::learn(&sim, &m.traj, m.speed, 7, &opts).unwrap();
+        let first = l.history[0];
+        let best = l.history.iter().cloned().fold(f64::INFINITY, f64::min);
+        // Iteration 0 sends the desired trajectory: the baseline.
+        assert!(best < 0.5 * first, "ILC {best} vs baseline {first}: {:?}", l.history);
+        assert_eq!(l.command.len(), m.traj.len());
+        assert_eq!(l.command.pos.row(0), m.traj.pos.row(0), "the start is not moved");
+    }
+}

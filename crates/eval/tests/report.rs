@@ -254,7 +254,10 @@ fn writes_every_table_and_figure_with_finite_numbers() {
         "non-finite text in the report"
     );
     // A generated, checkable sentence: 60% against the paper's 48% beats it by > 5 pp.
-    assert!(md.contains("beats on joint position (+60% vs +48%)"), "{md}");
+    assert!(
+        md.contains("beats on joint position (+60% vs +48%)"),
+        "{md}"
+    );
 
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("results.json")).unwrap())
@@ -315,7 +318,10 @@ fn one_sign_convention_microseconds_and_one_precision_per_number() {
     // The convention is stated, and both directions carry their sign: position mode (2.2×
     // the baseline's error) is worse, FIN-DWH (0.4×) better.
     assert!(md.contains("positive = better than the baseline"), "{md}");
-    assert!(md.contains("| Position mode | 0.1518±0.0132 (-120%) |"), "{md}");
+    assert!(
+        md.contains("| Position mode | 0.1518±0.0132 (-120%) |"),
+        "{md}"
+    );
     assert!(md.contains("| FIN-DWH | 0.0276±0.0024 (+60%) |"), "{md}");
     // FIN-DWH (0.4) over DWH (0.6): an improvement of +33%, the paper's 0.036 over 0.040 +10%.
     assert!(
@@ -336,7 +342,10 @@ fn one_sign_convention_microseconds_and_one_precision_per_number() {
         "{md}"
     );
     // Runtimes in whole microseconds (FC: 0.01 ± 0.001 s), in the table and the discussion.
-    assert!(md.contains("| Method | Runtime, µs (this machine) | Paper, µs"), "{md}");
+    assert!(
+        md.contains("| Method | Runtime, µs (this machine) | Paper, µs"),
+        "{md}"
+    );
     assert!(md.contains("| FC | 10000±1000 | 31000 | 0 |"), "{md}");
     assert!(md.contains("FC 10000±1000 µs (paper 31000 µs)"), "{md}");
     // The same decimals on both sides of every ±.
@@ -433,4 +442,36 @@ fn discussion_explains_a_swapped_ranking_and_judges_extra_time_by_its_own_band()
         md.contains("(level with the paper, inside the ±25% band)"),
         "{md}"
     );
+}
+
+#[test]
+fn calibration_table_brackets_the_papers_values_without_padding_inside() {
+    use eval::calibrate::{CalibrationReport, Figures, Targets};
+    let f = |k: f64| Figures {
+        pos: st(0.0811 * k, 0.0045),
+        vel: st(0.301 * k, 0.016),
+        eef_cm: st(2.70 * k, 0.26),
+        extra_s: st(0.81 * k, 0.14),
+    };
+    let report = CalibrationReport {
+        targets: Targets::Paper,
+        baseline: f(1.0),
+        position_mode: f(2.5),
+        speed_sweep: Vec::new(),
+        payload: Vec::new(),
+    };
+    let table = report.table();
+    let baseline = table
+        .lines()
+        .find(|l| l.starts_with("position_w_id"))
+        .unwrap();
+    for cell in ["(0.069)", "(0.325)", "(2.981)", "(0.75)"] {
+        assert!(baseline.contains(cell), "{baseline}");
+    }
+    let position = table.lines().find(|l| l.starts_with("position ")).unwrap();
+    assert!(
+        position.contains("(0.157)") && position.contains("(-)"),
+        "{position}"
+    );
+    assert!(!table.contains(" )"), "padding inside brackets:\n{table}");
 }

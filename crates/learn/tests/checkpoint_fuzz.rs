@@ -103,7 +103,10 @@ fn mutated_checkpoints_never_panic_and_accepted_ones_are_consistent() {
                     for (k, p) in c.current.iter().enumerate() {
                         let len: usize = p.shape.iter().product();
                         assert_eq!(p.data.len(), len, "{}", p.name);
-                        assert_eq!(c.best[k].data.len(), c.best[k].shape.iter().product::<usize>());
+                        assert_eq!(
+                            c.best[k].data.len(),
+                            c.best[k].shape.iter().product::<usize>()
+                        );
                         assert_eq!(c.adam.m[k].len(), len, "adam_m.{}", p.name);
                         assert_eq!(c.adam.v[k].len(), len, "adam_v.{}", p.name);
                     }

@@ -21,15 +21,16 @@ fn write(dir: &Path, name: &str, msgs: &[Message]) -> PathBuf {
     path
 }
 
+/// Three motions, each starting where the one before ends.
 fn motions() -> Vec<Motion> {
-    vec![
+    Motion::chain(vec![
         Motion::new(1.5, 1.0),
         Motion::new(2.0, -0.8),
         Motion::new(1.2, 0.5),
-    ]
+    ])
 }
 
-/// Grid times of recording `i` within `LAG`-shifted kinks (s): where θ̈ jumps.
+/// Whether `t` (s from a motion's start) is within `h` of a kink of θ̇a (where θ̈a jumps).
 fn near_kink(m: &Motion, t: f64, h: f64) -> bool {
     [LAG, m.t + LAG].iter().any(|k| (t - k).abs() < h)
 }
@@ -88,7 +89,12 @@ fn resampled_feedback_is_within_the_interpolation_bound() {
                     let a = m.achieved(j, t);
                     let bound_p = h * h / 8.0 * amax + 1e-12;
                     let e = (r.achieved.pos[(k, j)] - a[0]).abs();
-                    assert!(e <= bound_p, "{name} pos j{j} t={t}: {e} > {bound_p}");
+                    assert!(
+                        e <= bound_p,
+                        "{name} pos j{j} t={t}: {e} > {bound_p} ({} vs {})",
+                        r.achieved.pos[(k, j)],
+                        a[0]
+                    );
                     let bound_v = if near_kink(m, t, h) {
                         h / 2.0 * amax
                     } else {
@@ -473,7 +479,7 @@ fn controller_state_alone_is_segmented_by_the_reference() {
             continue;
         };
         let t = js.header.stamp.as_nanos();
-        let i = log.starts.iter().rposition(|&s| s <= t).unwrap();
+        let i = log.starts.iter().rposition(|&s| s <= t).unwrap_or(0);
         let since = (t - log.starts[i]) as f64 * 1e-9;
         let motion = &ms[i];
         let pick = |c: usize| -> Vec<f64> { (0..3).map(|j| motion.desired(j, since)[c]).collect() };

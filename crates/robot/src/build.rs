@@ -369,6 +369,7 @@ impl Model {
 
     /// The chain `base` → `tip` of a URDF file (at most [`crate::MAX_URDF_BYTES`], read no
     /// further than that, so a huge file or an endless pipe is refused without filling memory).
+    /// Errors in the description come wrapped in [`RobotError::InFile`].
     pub fn from_urdf_file(path: &Path, base: &str, tip: &str) -> Result<Model, RobotError> {
         let io = |source| RobotError::Io {
             path: path.to_path_buf(),
@@ -387,7 +388,10 @@ impl Model {
             });
         }
         let spec = crate::urdf::spec_from_urdf(&xml, &path.display().to_string(), base, tip)?;
-        build(&spec)
+        build(&spec).map_err(|source| RobotError::InFile {
+            path: path.to_path_buf(),
+            source: Box::new(source),
+        })
     }
 
     /// The chain `base` → `tip` of a URDF document.

@@ -11,6 +11,12 @@ pub enum RobotError {
         path: PathBuf,
         source: std::io::Error,
     },
+    /// A description error ([`RobotError`] of the builder) in the file `path`.
+    #[error("{}: {source}", path.display())]
+    InFile {
+        path: PathBuf,
+        source: Box<RobotError>,
+    },
     #[error("malformed URDF in {origin}: {message}")]
     Urdf { origin: String, message: String },
     #[error("malformed robot file {origin}: {message}")]

@@ -101,19 +101,19 @@ impl Inertia {
         moments.as_mut_slice().sort_by(f64::total_cmp);
         if moments[0] < -PSD_TOLERANCE * scale {
             return Err(invalid(format!(
-                "principal moment {:e} kg m² is negative (not positive semi-definite)",
+                "principal moment {:.3e} kg m² is negative (not positive semi-definite)",
                 moments[0]
             )));
         }
         if moments[0] < -TOLERANCE * scale {
             return Ok(Some(format!(
-                "principal moment {:e} kg m² is slightly negative",
+                "principal moment {:.3e} kg m² is slightly negative",
                 moments[0]
             )));
         }
         if moments[0] + moments[1] < moments[2] * (1.0 - TOLERANCE) - TOLERANCE * scale {
             return Ok(Some(format!(
-                "principal moments {:e}, {:e}, {:e} kg m² break the triangle inequality",
+                "principal moments {:.3e}, {:.3e}, {:.3e} kg m² break the triangle inequality",
                 moments[0], moments[1], moments[2]
             )));
         }

@@ -148,28 +148,41 @@ impl Rng {
     }
 }
 
-/// One random edit of `doc`.
+/// Numbers at the edges of the checks (and not numbers at all).
+const NUMBERS: &[&str] = &[
+    "nan", "inf", "-inf", "1e308", "-1e308", "1e309", "1e-320", "-0", "0", "-1", "1e3", "1000.5",
+    "1e6", "1000001", "1e-9", "-3e-9", "1e12", "2e12", "0x10", "1,5", "", "1 2",
+];
+
+/// Names an attribute value may be swapped for: links and joints of the seeds, and others.
+const NAMES: &[&str] = &[
+    "world",
+    "base",
+    "upper",
+    "lower",
+    "wrist",
+    "camera",
+    "side",
+    "tool",
+    "shoulder",
+    "elbow",
+    "twist",
+    "right_l0",
+    "right_hand",
+    "right_j3",
+    "head",
+    "",
+    "nowhere",
+];
+
+/// One random edit of `doc`. Most edits keep the XML well formed (a number or an attribute
+/// value replaced) so that the checks behind the parser are reached; the rest break it.
 fn mutate(doc: &mut Vec<u8>, rng: &mut Rng) {
-    let len = doc.len().max(1);
-    let at = rng.below(len).min(doc.len());
-    match rng.below(8) {
-        0 if !doc.is_empty() => doc[at.min(doc.len() - 1)] = rng.next() as u8,
-        1 => {
-            let end = (at + 1 + rng.below(32)).min(doc.len());
-            doc.drain(at..end);
-        }
-        2 => {
-            let end = (at + 1 + rng.below(64)).min(doc.len());
-            let piece = doc[at..end].to_vec();
-            let to = rng.below(doc.len() + 1);
-            doc.splice(to..to, piece);
-        }
-        3 | 4 => {
-            let token = TOKENS[rng.below(TOKENS.len())].as_bytes();
-            doc.splice(at..at, token.iter().copied());
-        }
-        5 => {
-            // Replace the number starting at or after `at` by a token.
+    let at = rng.below(doc.len() + 1);
+    let token = |rng: &mut Rng| TOKENS[rng.below(TOKENS.len())].as_bytes().to_vec();
+    match rng.below(20) {
+        0..=7 => {
+            // The number starting at or after `at`, replaced by a token or a scaled copy.
             let Some(start) = doc[at..].iter().position(u8::is_ascii_digit) else {
                 return;
             };
@@ -179,12 +192,50 @@ fn mutate(doc: &mut Vec<u8>, rng: &mut Rng) {
                     .iter()
                     .position(|c| !(c.is_ascii_digit() || b".eE-+".contains(c)))
                     .unwrap_or(doc.len() - start);
-            let token = TOKENS[rng.below(TOKENS.len())].as_bytes();
-            doc.splice(start..end, token.iter().copied());
+            let new = match rng.below(3) {
+                0 => NUMBERS[rng.below(NUMBERS.len())].as_bytes().to_vec(),
+                1 => format!("-{}", String::from_utf8_lossy(&doc[start..end])).into_bytes(),
+                _ => format!("{:e}", 10f64.powi(rng.below(40) as i32 - 20)).into_bytes(),
+            };
+            doc.splice(start..end, new);
         }
-        6 => {
+        8..=10 => {
+            // The attribute value after `at` (between the next two quotes), replaced.
+            let Some(open) = doc[at..].iter().position(|&c| c == b'"') else {
+                return;
+            };
+            let open = at + open + 1;
+            let Some(close) = doc[open..].iter().position(|&c| c == b'"') else {
+                return;
+            };
+            let value = match rng.below(2) {
+                0 => NAMES[rng.below(NAMES.len())],
+                _ => NUMBERS[rng.below(NUMBERS.len())],
+            };
+            doc.splice(open..open + close, value.bytes());
+        }
+        11 | 12 => {
+            let t = token(rng);
+            doc.splice(at..at, t);
+        }
+        13 if !doc.is_empty() => {
+            let last = doc.len() - 1;
+            doc[at.min(last)] = rng.next() as u8;
+        }
+        14 => {
+            let end = (at + 1 + rng.below(32)).min(doc.len());
+            doc.drain(at..end);
+        }
+        15 | 16 => {
+            // A whole element, repeated elsewhere (duplicate names, second parents, loops).
+            let end = (at + 1 + rng.below(400)).min(doc.len());
+            let piece = doc[at..end].to_vec();
+            let to = rng.below(doc.len() + 1);
+            doc.splice(to..to, piece);
+        }
+        17 => {
             // Deep nesting, around the depth bound.
-            let depth = [10, 63, 64, 65, 200, 5_000][rng.below(6)];
+            let depth = [10, 62, 63, 64, 65, 200, 5_000][rng.below(7)];
             let open = "<a>".repeat(depth) + &"</a>".repeat(rng.below(2) * depth);
             doc.splice(at..at, open.bytes());
         }
@@ -247,9 +298,6 @@ fn mutated_urdfs_never_panic() {
     for (xml, base, tip) in seeds {
         exercise(xml, base, tip).expect("the seeds are valid");
     }
-    let links = [
-        "world", "base", "upper", "lower", "wrist", "camera", "side", "tool", "nowhere",
-    ];
     let mut rng = Rng(seed);
     let (mut loaded, mut panics) = (0u64, 0u64);
     let mut errors: BTreeMap<String, u64> = BTreeMap::new();
@@ -259,12 +307,12 @@ fn mutated_urdfs_never_panic() {
         // Mostly the small arm; every 16th case the 16 kB Sawyer file.
         let (xml, mut base, mut tip) = seeds[usize::from(case % 16 == 15)];
         let mut doc = xml.as_bytes().to_vec();
-        for _ in 0..1 + rng.below(4) {
+        for _ in 0..1 + rng.below(3) {
             mutate(&mut doc, &mut rng);
         }
         if rng.below(8) == 0 {
-            base = links[rng.below(links.len())];
-            tip = links[rng.below(links.len())];
+            base = NAMES[rng.below(NAMES.len())];
+            tip = NAMES[rng.below(NAMES.len())];
         }
         let text = String::from_utf8_lossy(&doc);
         let t = Instant::now();

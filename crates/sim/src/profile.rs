@@ -300,10 +300,12 @@ impl Profile {
 
     /// The motion generator's settings for this arm: the defaults with the profile's workspace.
     pub fn gen_config(&self) -> GenConfig {
-        GenConfig {
-            workspace: self.motions.workspace.clone(),
+        let mut cfg = GenConfig {
+            workspace: self.motions.workspace,
             ..GenConfig::default()
-        }
+        };
+        cfg.timing.dt = 1.0 / self.rates.record_hz as f64;
+        cfg
     }
 
     /// Physics step (s).
@@ -328,24 +330,25 @@ impl Profile {
         let c = &self.controller;
         let im = &self.internal_model;
         let lf = &self.link_friction;
-        let arrays: [(&str, &Vec<f64>, bool); 15] = [
-            ("actuator.stiffness", &a.stiffness, true),
-            ("actuator.spring_damping", &a.spring_damping, false),
-            ("actuator.motor_inertia", &a.motor_inertia, true),
-            ("actuator.motor_viscous", &a.motor_viscous, false),
-            ("actuator.motor_coulomb", &a.motor_coulomb, false),
-            ("actuator.effort", &a.effort, true),
-            ("actuator.torque_bandwidth_hz", &a.torque_bandwidth_hz, true),
-            ("link_friction.viscous", &lf.viscous, false),
-            ("link_friction.coulomb", &lf.coulomb, false),
-            ("controller.kp", &c.kp, false),
-            ("controller.kd", &c.kd, false),
-            ("controller.ki", &c.ki, false),
-            ("controller.integral_limit", &c.integral_limit, false),
-            ("internal_model.mass_scale", &im.mass_scale, true),
-            ("internal_model.inertia_scale", &im.inertia_scale, true),
+        // (field, values, strictly positive, physical upper bound)
+        let arrays: [(&str, &Vec<f64>, bool, f64); 15] = [
+            ("actuator.stiffness", &a.stiffness, true, 1e6),
+            ("actuator.spring_damping", &a.spring_damping, false, 1e4),
+            ("actuator.motor_inertia", &a.motor_inertia, true, 1e3),
+            ("actuator.motor_viscous", &a.motor_viscous, false, 1e4),
+            ("actuator.motor_coulomb", &a.motor_coulomb, false, 1e4),
+            ("actuator.effort", &a.effort, true, 1e5),
+            ("actuator.torque_bandwidth_hz", &a.torque_bandwidth_hz, true, 1e4),
+            ("link_friction.viscous", &lf.viscous, false, 1e4),
+            ("link_friction.coulomb", &lf.coulomb, false, 1e4),
+            ("controller.kp", &c.kp, false, 1e6),
+            ("controller.kd", &c.kd, false, 1e5),
+            ("controller.ki", &c.ki, false, 1e7),
+            ("controller.integral_limit", &c.integral_limit, false, 1e5),
+            ("internal_model.mass_scale", &im.mass_scale, true, 10.0),
+            ("internal_model.inertia_scale", &im.inertia_scale, true, 10.0),
         ];
-        for (field, values, strictly_positive) in arrays {
+        for (field, values, strictly_positive, max) in arrays {
             if values.len() != nq {
                 return Err(SimError::ProfileJoints {
                     origin: origin.to_string(),
@@ -365,37 +368,51 @@ impl Profile {
                 if v < 0.0 {
                     return Err(bad(&name, v, "must not be negative"));
                 }
+                if v > max {
+                    return Err(SimError::ProfileValue {
+                        origin: origin.to_string(),
+                        field: name,
+                        value: v,
+                        reason: "is beyond the physical range of this field",
+                    });
+                }
             }
         }
+        // (field, value, strictly positive, physical upper bound)
         let scalars = [
-            ("link_friction.smoothing", lf.smoothing, true),
-            ("gravity_spring.torque", self.gravity_spring.torque, false),
-            ("controller.latency_s", c.latency_s, false),
-            ("internal_model.gravity_scale", im.gravity_scale, false),
+            ("link_friction.smoothing", lf.smoothing, true, 100.0),
+            ("gravity_spring.torque", self.gravity_spring.torque, false, 1e4),
+            ("controller.latency_s", c.latency_s, false, 1.0),
+            ("internal_model.gravity_scale", im.gravity_scale, false, 10.0),
             (
                 "internal_model.gravity_spring_scale",
                 im.gravity_spring_scale,
                 false,
+                10.0,
             ),
-            ("sensor.noise_std", self.sensor.noise_std, false),
+            ("sensor.noise_std", self.sensor.noise_std, false, 1.0),
             (
                 "sensor.velocity_cutoff_hz",
                 self.sensor.velocity_cutoff_hz,
                 true,
+                0.5 * self.rates.control_hz as f64,
             ),
-            ("payload.radius", self.payload.radius, false),
-            ("payload.max_kg", self.payload.max_kg, false),
-            ("settle.pos_tol", self.settle.pos_tol, true),
-            ("settle.dwell_s", self.settle.dwell_s, false),
-            ("settle.timeout_s", self.settle.timeout_s, true),
-            ("guard.max_speed", self.guard.max_speed, true),
+            ("payload.radius", self.payload.radius, false, 1.0),
+            ("payload.max_kg", self.payload.max_kg, false, 1e3),
+            ("settle.pos_tol", self.settle.pos_tol, true, 1.0),
+            ("settle.dwell_s", self.settle.dwell_s, false, 10.0),
+            ("settle.timeout_s", self.settle.timeout_s, true, 60.0),
+            ("guard.max_speed", self.guard.max_speed, true, 1e4),
         ];
-        for (field, v, strictly_positive) in scalars {
+        for (field, v, strictly_positive, max) in scalars {
             if !v.is_finite() {
                 return Err(bad(field, v, "must be finite"));
             }
             if v < 0.0 || (strictly_positive && v == 0.0) {
                 return Err(bad(field, v, "must be positive"));
+            }
+            if v > max {
+                return Err(bad(field, v, "is beyond the physical range of this field"));
             }
         }
         if !self.gravity_spring.phase.is_finite() {
@@ -431,6 +448,9 @@ impl Profile {
         ] {
             if v == 0 {
                 return Err(bad(field, 0.0, "must be positive"));
+            }
+            if v > 100_000 {
+                return Err(bad(field, v as f64, "must be at most 100 kHz"));
             }
         }
         if !r.physics_hz.is_multiple_of(r.control_hz) {
@@ -506,6 +526,36 @@ mod tests {
             Profile::from_toml_str(&text, "x"),
             Err(SimError::ProfileValue { .. })
         ));
+    }
+
+    #[test]
+    fn values_beyond_their_physical_range_are_refused() {
+        // Each of these once passed validation and then aborted, hung or overflowed.
+        for (key, value) in [
+            ("timeout_s = 3.0", "timeout_s = 1e12"),
+            ("timeout_s = 3.0", "timeout_s = 1e300"),
+            ("dwell_s = 0.25", "dwell_s = 1e6"),
+            ("physics_hz = 2000", "physics_hz = 4294967000"),
+            ("stiffness = [843.0,", "stiffness = [1e300,"),
+        ] {
+            let text = BAXTER_TOML.replacen(key, value, 1);
+            assert_ne!(text, BAXTER_TOML, "{key}");
+            let err = Profile::from_toml_str(&text, "user.toml").unwrap_err();
+            assert!(
+                matches!(err, SimError::ProfileValue { .. } | SimError::ProfileParse { .. }),
+                "{value}: {err}"
+            );
+            assert!(err.to_string().contains("user.toml"), "{err}");
+        }
+    }
+
+    #[test]
+    fn both_built_in_profiles_are_valid_and_name_their_robot() {
+        let s = Profile::sawyer();
+        assert_eq!(s.model().unwrap().name(), "sawyer_right");
+        assert_eq!(s.interpolation, Interpolation::MinJerk);
+        assert_eq!(Profile::baxter().interpolation, Interpolation::Bezier);
+        assert!(Profile::resolve("no-such-profile.toml").is_err());
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Mutation fuzzing of the plant profile parser (`sim::Profile::from_toml_str`) on the built-in
 //! profiles' TOML text: a mutated profile is refused with a typed profile error naming its
-//! origin, or accepted as a profile that writes back to TOML and reads back equal; never a
-//! panic or a hang. The long run's counts are in BENCHMARKS.md ("Fuzzing").
+//! origin, or accepted as a profile whose every number is finite and that writes back to TOML
+//! and reads back equal; never a panic or a hang. The long run's counts are in BENCHMARKS.md ("Fuzzing").
 
 #[path = "../../../tests/fuzz/mod.rs"]
 mod fuzz;
@@ -38,6 +38,16 @@ const TOKENS: [&str; 24] = [
 
 const ORIGIN: &str = "fuzz.toml";
 
+/// Whether every float anywhere in `v` is finite.
+fn all_finite(v: &toml::Value) -> bool {
+    match v {
+        toml::Value::Float(x) => x.is_finite(),
+        toml::Value::Array(a) => a.iter().all(all_finite),
+        toml::Value::Table(t) => t.values().all(all_finite),
+        _ => true,
+    }
+}
+
 #[test]
 fn mutated_profiles_never_panic_and_accepted_ones_round_trip() {
     let seeds = [BAXTER_TOML, SAWYER_TOML];
@@ -55,6 +65,11 @@ fn mutated_profiles_never_panic_and_accepted_ones_round_trip() {
         |text: &String| match Profile::from_toml_str(text, ORIGIN) {
             Ok(p) => {
                 let again = toml::to_string(&p).expect("an accepted profile writes as TOML");
+                let value: toml::Value = toml::from_str(&again).expect("valid TOML");
+                assert!(
+                    all_finite(&value),
+                    "a non-finite value was accepted:\n{again}"
+                );
                 let back = Profile::from_toml_str(&again, ORIGIN).expect("and reads back");
                 assert_eq!(back, p);
                 true

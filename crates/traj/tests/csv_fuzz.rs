@@ -56,7 +56,11 @@ fn mutated_csv_never_panics_and_accepted_files_are_valid() {
                 }
                 true
             }
-            Err(CsvError::Line { path: p, line, what }) => {
+            Err(CsvError::Line {
+                path: p,
+                line,
+                what,
+            }) => {
                 assert_eq!(p, path);
                 assert!(line >= 1 && !what.is_empty());
                 false

@@ -205,3 +205,168 @@ fn list(args: &Args) -> Result<(), ImportCmdError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use record::Recording;
+
+    fn args(log: &Path, out: &Path) -> Args {
+        Args {
+            log: log.to_path_buf(),
+            profile: Some("baxter".into()),
+            out: Some(out.to_path_buf()),
+            joint_states: None,
+            commands: None,
+            controller_state: None,
+            payload: 0.0,
+            log_time: false,
+            max_gap: 0.1,
+            mode: "position_w_id".into(),
+            list: false,
+        }
+    }
+
+    /// Largest difference between two recordings' trajectories (rad, rad/s, rad/s²), or
+    /// infinity when their shapes differ.
+    fn max_diff(a: &Recording, b: &Recording) -> f64 {
+        let mut max = 0.0f64;
+        for (x, y) in [
+            (&a.desired, &b.desired),
+            (&a.command, &b.command),
+            (&a.achieved, &b.achieved),
+        ] {
+            if x.len() != y.len() || x.joints != y.joints || x.dt != y.dt {
+                return f64::INFINITY;
+            }
+            for (m, n) in [(&x.pos, &y.pos), (&x.vel, &y.vel), (&x.acc, &y.acc)] {
+                max = m
+                    .iter()
+                    .zip(n.iter())
+                    .fold(max, |e, (p, q)| e.max((p - q).abs()));
+            }
+        }
+        max
+    }
+
+    /// `collect --bag` → `import` gives collect's own dataset, through every source a log
+    /// offers (commands + JointState, the controller state alone, commands + controller
+    /// state) in both formats.
+    ///
+    /// The error bound is rounding only, 1e-12: the log's JointState and state messages (100
+    /// Hz, every 10th sensor reading) include every 20 Hz grid time, and their stamps are
+    /// integer nanoseconds on that grid, so each grid sample's interpolation weight is exactly
+    /// 1 and the achieved sample is the sensor reading itself; the desired samples are the
+    /// command points themselves (every interpolation passes through its points); the
+    /// accelerations are the same spline derivative of the same numbers; the settle rule is
+    /// the profile's, so each recording ends where the simulator stopped it. Off the grid the
+    /// error is the interpolation's, h²/8 · max|θ̈| (`crates/record/tests/ros_import.rs`).
+    /// What differs by design: `profile` (`real`), `seed` (0) and `speed`, which a log does not
+    /// hold (the import stores the largest desired joint speed, at most the planned one).
+    #[test]
+    fn collect_bag_round_trip_gives_the_collected_dataset() {
+        let dir = tempfile::tempdir().unwrap();
+        let profile = Profile::baxter();
+        let (data, sensed) =
+            sim::dataset_with_sensor(&profile, 0.5, 3, Mode::PositionWId, 0.0, 10, |_, _| {})
+                .unwrap();
+        for ext in ["mcap", "bag"] {
+            let bag = dir.path().join(format!("log.{ext}"));
+            let topics = write_log(&bag, &data, &sensed).unwrap();
+            for (i, (commands, state)) in [
+                (None, None),
+                (None, Some(&topics.controller_state)),
+                (Some(&topics.commands), Some(&topics.controller_state)),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let out = dir.path().join(format!("{ext}{i}.fsd"));
+                let mut a = args(&bag, &out);
+                a.commands = commands.cloned();
+                a.controller_state = state.cloned();
+                run(&a).unwrap();
+                let back = Dataset::load(&out).unwrap();
+                assert_eq!(back.meta.profile, "real");
+                let mut meta = back.meta.clone();
+                meta.profile.clone_from(&data.meta.profile);
+                meta.seed = data.meta.seed;
+                assert_eq!(meta, data.meta);
+                assert_eq!(back.records.len(), data.records.len(), "{ext} {i}");
+                for (r, want) in back.records.iter().zip(&data.records) {
+                    let e = max_diff(r, want);
+                    assert!(e <= 1e-12, "{ext} source {i}: {e}");
+                    assert_eq!((r.payload_kg, r.extra_s), (want.payload_kg, want.extra_s));
+                    assert!(r.speed <= want.speed + 1e-9 && r.speed > 0.8 * want.speed);
+                }
+            }
+        }
+    }
+
+    /// A log that fails to import leaves no dataset behind.
+    #[test]
+    fn a_failed_import_writes_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let profile = Profile::baxter();
+        let (data, sensed) =
+            sim::dataset_with_sensor(&profile, 0.2, 4, Mode::PositionWId, 0.0, 10, |_, _| {})
+                .unwrap();
+        let bag = dir.path().join("log.bag");
+        write_log(&bag, &data, &sensed).unwrap();
+        let bytes = std::fs::read(&bag).unwrap();
+        std::fs::write(&bag, &bytes[..bytes.len() / 2]).unwrap();
+        let out = dir.path().join("out.fsd");
+        let err = run(&args(&bag, &out)).unwrap_err();
+        assert!(err.to_string().contains("log.bag"), "{err}");
+        let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert_eq!(left.len(), 1, "only the log: {left:?}");
+    }
+
+    /// FIN-DWH trained on the imported dataset is within 5 % of the `.fsd` route's joint
+    /// position error (10 minutes of data, the quick training preset, 20 held-out motions at
+    /// 1 rad/s). Slow (minutes): `cargo test --release -p foresight -- --ignored fin_dwh`.
+    #[test]
+    #[ignore]
+    fn fin_dwh_from_the_imported_log_matches_the_fsd_route() {
+        let dir = tempfile::tempdir().unwrap();
+        let profile = Profile::baxter();
+        let (data, sensed) =
+            sim::dataset_with_sensor(&profile, 10.0, 1, Mode::PositionWId, 0.0, 10, |_, _| {})
+                .unwrap();
+        let bag = dir.path().join("log.mcap");
+        write_log(&bag, &data, &sensed).unwrap();
+        let out = dir.path().join("imported.fsd");
+        run(&args(&bag, &out)).unwrap();
+        let imported = Dataset::load(&out).unwrap();
+        let motions = eval::calibrate::eval_motions(&profile, 20, 1.0, 1).unwrap();
+        let setup = eval::Setup {
+            profile: &profile,
+            seed: 1,
+            progress: &|_, _, _| {},
+        };
+        let mut pos = Vec::new();
+        for (name, d) in [("fsd", &data), ("imported", &imported)] {
+            let cfg = learn::TrainConfig {
+                seed: 1,
+                ..learn::TrainConfig::quick(deploy::Arch::FinDwh)
+            };
+            let model_out = dir.path().join(format!("{name}.safetensors"));
+            let opts = learn::RunOptions::default();
+            let m = learn::train(deploy::Arch::FinDwh, d, &cfg, None, &model_out, &opts).unwrap();
+            let methods = eval::Methods {
+                fin_dwh: Some(&m),
+                ..eval::Methods::default()
+            };
+            let table = eval::main_table(&setup, &methods, &motions).unwrap();
+            let p = table["fin_dwh"].pos.mean;
+            println!(
+                "{name}: FIN-DWH position error {p:.6} rad (baseline {:.6})",
+                table["baseline"].pos.mean
+            );
+            pos.push(p);
+        }
+        let rel = (pos[1] - pos[0]).abs() / pos[0];
+        println!("relative difference {:.3} %", 100.0 * rel);
+        assert!(rel <= 0.05, "{pos:?}");
+    }
+}

@@ -174,11 +174,14 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
     eval::write_report(&out, &results, Some(&examples))?;
     bar.finish_with_message("evaluate: done");
 
-    let row = |key: &str| results.methods.get(key).map(|m| m.pos.mean);
-    if let (Some(b), Some(f)) = (row("baseline"), row("fin_dwh")) {
+    if let (Some(b), Some(f)) = (
+        results.methods.get("baseline"),
+        results.methods.get("fin_dwh"),
+    ) {
+        let imp = f.improvement_pct.and_then(|i| i.pos).unwrap_or(0.0);
         println!(
-            "joint position error per point: baseline {b:.4} rad, FIN-DWH {f:.4} rad ({:+.0}%)",
-            100.0 * (b - f) / b
+            "joint position error per point: baseline {:.4} rad, FIN-DWH {:.4} rad (improvement {imp:+.0}%, positive = better)",
+            b.pos.mean, f.pos.mean
         );
     }
     println!(

@@ -23,7 +23,11 @@ pub fn model(arch: Arch, limits: &[JointLimit], weight: f32, rng: &mut Rng) -> M
         .specs(n)
         .into_iter()
         .map(|s| {
-            let bound = if s.name.ends_with("_coeff") { 0.3 } else { weight };
+            let bound = if s.name.ends_with("_coeff") {
+                0.3
+            } else {
+                weight
+            };
             let count = s.shape.iter().product();
             Param {
                 data: (0..count)

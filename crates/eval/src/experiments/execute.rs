@@ -22,6 +22,8 @@ pub(crate) enum Control<'a> {
     Baseline,
     /// A learned model's filtered feed-forward commands sent to `position_w_id`.
     Learned(&'a ModelFile),
+    /// The ILC oracle's commands, learned per motion by repeating it ([`super::ilc`]).
+    Ilc(&'a super::ilc::IlcOptions),
 }
 
 /// Feed-forward commands of one model for a set of motions.
@@ -31,6 +33,8 @@ pub(crate) struct Commands {
     pub runtime_s: Vec<f64>,
     /// Command points clamped to the joint limits, over all motions.
     pub clamped: usize,
+    /// Whether `runtime_s` was measured (false for the ILC oracle, which is not deployable).
+    pub timed: bool,
 }
 
 /// One method's runs over a set of motions.
@@ -62,6 +66,7 @@ pub(crate) fn feedforward_all(
         commands: Vec::with_capacity(motions.len()),
         runtime_s: Vec::new(),
         clamped: 0,
+        timed: true,
     };
     for (index, m) in motions.iter().enumerate() {
         let start = Instant::now();
@@ -102,6 +107,23 @@ pub(crate) fn evaluate(
             Mode::PositionWId,
             Some(feedforward_all(model, key, motions, sim.arm().limits())?),
         ),
+        Control::Ilc(opts) => {
+            let commands = motions
+                .par_iter()
+                .enumerate()
+                .map(|(i, m)| {
+                    let seed = sim::job_seed(setup.seed, first + i);
+                    super::ilc::learn(sim, &m.traj, m.speed, seed, opts).map(|l| l.command)
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let c = Commands {
+                commands,
+                runtime_s: Vec::new(),
+                clamped: 0,
+                timed: false,
+            };
+            (Mode::PositionWId, Some(c))
+        }
     };
     let done = AtomicUsize::new(0);
     let total = motions.len();
@@ -188,8 +210,8 @@ impl Evaluated {
     ) -> Result<MethodSummary, EvalError> {
         let [pos, vel, eef_cm, extra_s] = self.stats(key)?;
         let runtime_s = match &self.commands {
-            Some(c) => Some(Stat::of(&format!("{key}.runtime_s"), &c.runtime_s)?),
-            None => None,
+            Some(c) if c.timed => Some(Stat::of(&format!("{key}.runtime_s"), &c.runtime_s)?),
+            _ => None,
         };
         Ok(MethodSummary {
             n: self.metrics.len(),

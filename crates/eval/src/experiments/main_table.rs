@@ -1,4 +1,5 @@
-//! Tables I and II and the ablation: every method on the same held-out motions, no payload.
+//! Tables I and II and the ablation: every method on the same held-out motions, no payload,
+//! with the ILC oracle (`ilc`) as the limit of feed-forward.
 
 use super::execute::{evaluate, Control};
 use super::setup::{Methods, Setup};
@@ -36,7 +37,11 @@ pub fn main_table(
     let b = base.stats("baseline")?;
     let mut out = BTreeMap::new();
     out.insert("baseline".to_string(), base.summary("baseline", None)?);
-    let mut runs: Vec<(&str, Control)> = vec![("position", Control::Position)];
+    let ilc = super::ilc::IlcOptions::default();
+    let mut runs: Vec<(&str, Control)> = vec![
+        ("position", Control::Position),
+        ("ilc", Control::Ilc(&ilc)),
+    ];
     runs.extend(
         methods
             .learned()

@@ -10,6 +10,7 @@
 
 pub mod examples;
 mod execute;
+pub mod ilc;
 mod main_table;
 mod path;
 mod payload;

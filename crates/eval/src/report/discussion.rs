@@ -81,6 +81,7 @@ fn display(key: &str) -> &'static str {
         "fin_dwh" => "FIN-DWH",
         "fin_dwh_unfrozen" => "FIN-DWH (FIN unfrozen)",
         "position" => "position mode",
+        "ilc" => "ILC",
         _ => "baseline",
     }
 }
@@ -303,7 +304,10 @@ fn unloaded_reference(r: &Results) -> Option<(f64, String)> {
 /// `raises … by 56%` or `lowers … by 3%`: a payload's effect on an error, in words.
 fn raises(rel: f64) -> String {
     let verb = if rel < 0.0 { "lowers" } else { "raises" };
-    format!("{verb} the baseline's joint position error by {:.0}%", 100.0 * rel.abs())
+    format!(
+        "{verb} the baseline's joint position error by {:.0}%",
+        100.0 * rel.abs()
+    )
 }
 
 fn payload(r: &Results, out: &mut Vec<String>) {

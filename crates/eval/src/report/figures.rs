@@ -220,12 +220,19 @@ pub(crate) fn speed_sweep(path: &Path, rows: &[SpeedRow], joints: usize) -> Resu
             points: rows.iter().map(|r| (x(r), pick(r).mean)).collect(),
             bars: rows
                 .iter()
-                .map(|r| (x(r), pick(r).mean - pick(r).ci95, pick(r).mean + pick(r).ci95))
+                .map(|r| {
+                    (
+                        x(r),
+                        pick(r).mean - pick(r).ci95,
+                        pick(r).mean + pick(r).ci95,
+                    )
+                })
                 .collect(),
             marks: Vec::new(),
         }
     };
-    let x_title = format!("maximum joint speed (rad/s; methods drawn ±{offset:.3} apart)");
+    let x_title =
+        format!("maximum joint speed (rad/s; methods offset by ±{offset:.3} for legibility)");
     let y_pos = format!("error per point, {} (rad)", summed_over(joints));
     let y_vel = format!("error per point, {} (rad/s)", summed_over(joints));
     png(path, SPEED_SIZE, |root| {

@@ -84,8 +84,23 @@ mod tests {
         assert_eq!(signed_pct(Some(-151.6)), "-152%");
         assert_eq!(signed_pct(Some(-0.4)), "0%");
         assert_eq!(signed_pct(None), "—");
-        assert_eq!(pm(Stat { mean: 0.08114, ci95: 0.00451 }, POS_DP), "0.0811±0.0045");
-        assert_eq!(micros(Stat { mean: 1.123e-4, ci95: 2.6e-6 }), "112±3");
+        assert_eq!(
+            pm(
+                Stat {
+                    mean: 0.08114,
+                    ci95: 0.00451
+                },
+                POS_DP
+            ),
+            "0.0811±0.0045"
+        );
+        assert_eq!(
+            micros(Stat {
+                mean: 1.123e-4,
+                ci95: 2.6e-6
+            }),
+            "112±3"
+        );
         assert_eq!(above_below(0.176), "18% above");
         assert_eq!(above_below(-0.074), "7% below");
         assert_eq!(above_below(0.001), "level with");

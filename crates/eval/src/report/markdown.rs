@@ -14,13 +14,15 @@ use crate::results::{Improvement, MethodSummary, PregraspSummary, Results};
 use std::fmt::Write;
 
 /// Display order and names of the methods of Tables I and II.
-pub(crate) const ROWS: [(&str, &str); 6] = [
+/// ILC is an oracle (repeated runs of each motion), listed last as the bound on feed-forward.
+pub(crate) const ROWS: [(&str, &str); 7] = [
     ("baseline", "Baseline (position_w_id)"),
     ("position", "Position mode"),
     ("fc", "FC"),
     ("rnn", "RNN"),
     ("dwh", "DWH"),
     ("fin_dwh", "FIN-DWH"),
+    ("ilc", "ILC (oracle, not deployable)"),
 ];
 
 /// The figure files the report links, written next to it.
@@ -300,7 +302,7 @@ pub(crate) fn render(r: &Results, has_examples: bool, has_pregrasp_trace: bool) 
     let n = r.methods.get("baseline").map_or(0, |m| m.n);
     let _ = writeln!(
         out,
-        "Simulated Baxter left arm, profile `{}`; {} held-out trajectories at {:.1} rad/s maximum joint speed (seed {}){}. Every learned command is smoothed by the Savitzky–Golay filter and executed by the plant's `position_w_id` controller. The paper's numbers come from a real Baxter.\n",
+        "Simulated arm, profile `{}`; {} held-out trajectories at {:.1} rad/s maximum joint speed (seed {}){}. Every learned command is smoothed by the Savitzky–Golay filter and executed by the plant's `position_w_id` controller. The paper's numbers come from a real Baxter.\n",
         r.run.profile,
         n,
         r.run.speed,

@@ -233,11 +233,7 @@ pub(crate) fn line_panel<DB: DrawingBackend>(
             }))
             .map_err(|e| e.to_string())?;
         chart
-            .draw_series(
-                l.marks
-                    .iter()
-                    .map(|&p| Circle::new(p, 5, l.color.filled())),
-            )
+            .draw_series(l.marks.iter().map(|&p| Circle::new(p, 5, l.color.filled())))
             .map_err(|e| e.to_string())?;
     }
     keys.extend(lines.iter().map(|l| Key::Line(&l.label, l.color, l.dash)));
@@ -282,11 +278,13 @@ pub(crate) fn path3_panel<DB: DrawingBackend>(
     // Axis titles just outside the box edges that carry the tick labels.
     let font = ("sans-serif", 16).into_font().color(&BLACK);
     let mid = |r: &Range<f64>| 0.5 * (r.start + r.end);
-    let out = |r: &Range<f64>, k: f64| r.start - k * (r.end - r.start);
+    let beyond = |r: &Range<f64>, k: f64| r.end + k * (r.end - r.start);
+    // With this projection the x ticks run along the front edge (y at its end), the y ticks
+    // along the right edge (x at its end), and the vertical axis rises at the front-left corner.
     let placed = [
-        (titles[0], (mid(&xr), zr.start, out(&yr, 0.35))),
-        (titles[1], (xr.end + 0.3 * (xr.end - xr.start), zr.start, mid(&yr))),
-        (titles[2], (out(&xr, 0.2), zr.end + 0.08 * (zr.end - zr.start), yr.start)),
+        (titles[0], (mid(&xr), zr.start, beyond(&yr, 0.3))),
+        (titles[1], (beyond(&xr, 0.3), zr.start, mid(&yr))),
+        (titles[2], (xr.start, beyond(&zr, 0.06), yr.end)),
     ];
     chart
         .draw_series(

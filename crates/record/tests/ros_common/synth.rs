@@ -12,6 +12,8 @@ use robot::JointLimit;
 
 pub const T0: i64 = 1_700_000_000_000_000_000;
 pub const LAG: f64 = 0.02;
+/// The feedback starts this long before the first command (ns).
+pub const LEAD_NS: i64 = 100_000_000;
 
 pub fn joints() -> Vec<String> {
     (1..=3).map(|i| format!("arm_joint_{i}")).collect()
@@ -48,6 +50,15 @@ impl Motion {
             a: [0.3 * k, -0.2 * k, 0.25 * k],
             c: [0.1, -0.4, 0.7],
         }
+    }
+
+    /// `motions` made continuous: each starts where the one before ends.
+    pub fn chain(mut motions: Vec<Motion>) -> Vec<Motion> {
+        for i in 1..motions.len() {
+            let prev = motions[i - 1];
+            motions[i].c = std::array::from_fn(|j| prev.c[j] + 2.0 * prev.a[j]);
+        }
+        motions
     }
 
     /// θ, θ̇, θ̈, θ⃛ of the desired motion at `t` (s from its start).
@@ -135,8 +146,8 @@ pub fn joint_state(m: &Motion, t0_ns: i64, t_ns: i64, rot: usize, vel: bool) -> 
     }
 }
 
-/// A log of `motions` back to back (each `gap_s` after the previous one's end plus settle
-/// time `hold_s`), with JointState every `period_ns` from `offset_ns` after the first start.
+/// A log of `motions` back to back (each `hold_s` after the previous one's end), with
+/// JointState every `period_ns` from `LEAD_NS - offset_ns` before the first start.
 pub struct Log {
     pub messages: Vec<Message>,
     pub starts: Vec<i64>,
@@ -158,7 +169,7 @@ pub fn log(motions: &[Motion], hold_s: f64, period_ns: i64, offset_ns: i64, vel:
     }
     let mut k = 0;
     loop {
-        let t = T0 + offset_ns + k * period_ns;
+        let t = T0 - LEAD_NS + offset_ns + k * period_ns;
         if t >= end {
             break;
         }

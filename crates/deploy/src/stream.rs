@@ -1,0 +1,206 @@
+//! Streaming feed-forward for a control loop: one window of the desired trajectory in, one
+//! command out, every tick (20 Hz for the paper's models).
+//!
+//! A [`Stepper`] owns a [`Net`], its [`Workspace`] and the joint limits, so a controller thread
+//! holds everything it needs. Each [`Stepper::step`] takes the window at t (the desired points t
+//! and t + 1, laid out as in [`crate::window`]; [`fill_window`] builds it) and writes the command
+//! for t + 1, `[θ (rad) ×N, θ̇ (rad/s) ×N]`, clamped into the joint limits by the rule
+//! [`crate::feedforward()`] applies ([`clamp_command`]). A step allocates nothing, takes no lock
+//! and does not panic, whatever its input: its error is a plain [`StepFault`].
+//!
+//! What streaming does not do, compared with [`crate::feedforward()`]: there is no
+//! Savitzky–Golay smoothing, since that filter is zero-phase and needs samples after t, which a
+//! stream does not have yet; and there is no goal blend, since a stream does not know where the
+//! trajectory ends. So streamed commands are `commands_raw`'s, clamped (bit for bit, tested).
+//! At a trajectory's start, call [`Stepper::reset`] and send the desired first point itself;
+//! after its last point, hold the desired goal, whose integral action the inner controller needs
+//! to settle exactly there (see [`crate::feedforward`]).
+
+use crate::error::DeployError;
+use crate::feedforward::ClampReport;
+use crate::model_file::ModelFile;
+use crate::net::{Net, StepFault, Workspace};
+use robot::JointLimit;
+
+/// One desired sample of N joints: positions (rad), velocities (rad/s), accelerations (rad/s²).
+#[derive(Clone, Copy, Debug)]
+pub struct Sample<'a> {
+    /// θ (rad), N values.
+    pub pos: &'a [f64],
+    /// θ̇ (rad/s), N values.
+    pub vel: &'a [f64],
+    /// θ̈ (rad/s²), N values.
+    pub acc: &'a [f64],
+}
+
+/// Writes the 6N-element window `[θ(t), θ̇(t), θ̈(t), θ(t+1), θ̇(t+1), θ̈(t+1)]` from the samples
+/// at t (`now`) and t + 1 (`next`), N = `window.len() / 6`. Allocates nothing.
+pub fn fill_window(now: &Sample, next: &Sample, window: &mut [f64]) -> Result<(), StepFault> {
+    let n = window.len() / 6;
+    let parts = [now.pos, now.vel, now.acc, next.pos, next.vel, next.acc];
+    if let Some(bad) = parts.iter().find(|p| p.len() != n) {
+        return Err(StepFault::Joints {
+            got: bad.len(),
+            need: n,
+        });
+    }
+    for (chunk, part) in window.chunks_exact_mut(n.max(1)).zip(parts) {
+        chunk.copy_from_slice(part);
+    }
+    Ok(())
+}
+
+/// Clamps one joint's command into its limit, as [`crate::feedforward()`] does: the position
+/// into [lower, upper], the velocity into ±velocity, and a velocity pointing further out of a
+/// bound the position sits on (or lies beyond) to zero. Returns (position clamped, velocity
+/// clamped).
+pub fn clamp_command(limit: &JointLimit, pos: &mut f64, vel: &mut f64) -> (bool, bool) {
+    let (p, v) = (*pos, *vel);
+    let pos_clamped = p < limit.lower || p > limit.upper;
+    if pos_clamped {
+        *pos = p.clamp(limit.lower, limit.upper);
+    }
+    let outward = (p >= limit.upper && v > 0.0) || (p <= limit.lower && v < 0.0);
+    let vel_clamped = outward || v.abs() > limit.velocity;
+    if vel_clamped {
+        *vel = if outward {
+            0.0
+        } else {
+            v.clamp(-limit.velocity, limit.velocity)
+        };
+    }
+    (pos_clamped, vel_clamped)
+}
+
+/// What the limit check did to one streamed command.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Clamped {
+    /// Joints whose position was clamped into [lower, upper].
+    pub pos: usize,
+    /// Joints whose velocity was clamped into ±velocity, or zeroed because it pointed out of a
+    /// bound the position sits on.
+    pub vel: usize,
+}
+
+impl Clamped {
+    /// Positions and velocities clamped together.
+    pub fn total(&self) -> usize {
+        self.pos + self.vel
+    }
+}
+
+/// A model streaming commands, one window per tick (module docs).
+#[derive(Clone, Debug)]
+pub struct Stepper {
+    net: Net,
+    ws: Workspace,
+    limits: Vec<JointLimit>,
+    /// The window [`Stepper::step_samples`] fills.
+    window: Vec<f64>,
+    /// Per joint, clamps since the last reset.
+    pos_clamped: Vec<usize>,
+    vel_clamped: Vec<usize>,
+}
+
+impl Stepper {
+    /// A stepper at rest over `net`, clamping into `limits` (one per joint, in the model's
+    /// order). Refuses a forward model, whose outputs are predicted states, not commands.
+    pub fn new(net: Net, limits: Vec<JointLimit>) -> Result<Stepper, DeployError> {
+        if !net.arch().is_inverse() {
+            return Err(DeployError::ForwardModel { arch: net.arch() });
+        }
+        let n = net.joints().len();
+        if limits.len() != n {
+            return Err(DeployError::Data(format!(
+                "{} joint limits for {n} joints",
+                limits.len()
+            )));
+        }
+        Ok(Stepper {
+            ws: net.workspace(),
+            net,
+            limits,
+            window: vec![0.0; 6 * n],
+            pos_clamped: vec![0; n],
+            vel_clamped: vec![0; n],
+        })
+    }
+
+    /// A stepper for a model file, clamping into the limits the file records.
+    pub fn from_model(m: &ModelFile) -> Result<Stepper, DeployError> {
+        Stepper::new(Net::new(m)?, m.robot.limits.clone())
+    }
+
+    /// The network (joints, dt, architecture).
+    pub fn net(&self) -> &Net {
+        &self.net
+    }
+
+    /// The limits commands are clamped into.
+    pub fn limits(&self) -> &[JointLimit] {
+        &self.limits
+    }
+
+    /// Values in one window (6N).
+    pub fn window_len(&self) -> usize {
+        self.window.len()
+    }
+
+    /// Values in one command (2N).
+    pub fn command_len(&self) -> usize {
+        2 * self.limits.len()
+    }
+
+    /// Back to rest for a new trajectory: zero filter and hidden state, zero clamp counts.
+    pub fn reset(&mut self) {
+        self.net.reset(&mut self.ws);
+        self.pos_clamped.fill(0);
+        self.vel_clamped.fill(0);
+    }
+
+    /// One tick: the window at t (6N values) → the command for t + 1 in `cmd` (2N values:
+    /// positions (rad), then velocities (rad/s)), clamped into the limits. On a fault nothing
+    /// is written to `cmd` that should be sent, and a non-finite window leaves the state as it
+    /// was.
+    pub fn step(&mut self, window: &[f64], cmd: &mut [f64]) -> Result<Clamped, StepFault> {
+        self.net.step_rt(&mut self.ws, window, cmd)?;
+        let (pos, vel) = cmd.split_at_mut(self.limits.len());
+        let mut clamped = Clamped::default();
+        for (j, ((l, p), v)) in self.limits.iter().zip(pos).zip(vel).enumerate() {
+            let (pc, vc) = clamp_command(l, p, v);
+            self.pos_clamped[j] += usize::from(pc);
+            self.vel_clamped[j] += usize::from(vc);
+            clamped.pos += usize::from(pc);
+            clamped.vel += usize::from(vc);
+        }
+        Ok(clamped)
+    }
+
+    /// [`Stepper::step`] from the desired samples at t and t + 1 (N values each).
+    pub fn step_samples(
+        &mut self,
+        now: &Sample,
+        next: &Sample,
+        cmd: &mut [f64],
+    ) -> Result<Clamped, StepFault> {
+        let mut window = std::mem::take(&mut self.window);
+        let result = fill_window(now, next, &mut window).and_then(|()| self.step(&window, cmd));
+        self.window = window;
+        result
+    }
+
+    /// The clamps since the last reset, per joint, in [`crate::feedforward()`]'s report form
+    /// (no filter: `filter_window` is 0; accelerations are not streamed). Allocates: call it
+    /// outside the control loop.
+    pub fn report(&self) -> ClampReport {
+        let n = self.limits.len();
+        ClampReport {
+            joints: self.net.joints().to_vec(),
+            pos_clamped: self.pos_clamped.clone(),
+            vel_clamped: self.vel_clamped.clone(),
+            acc_clamped: vec![0; n],
+            filter_window: 0,
+            checked: true,
+        }
+    }
+}

@@ -1,0 +1,152 @@
+//! The limit of feed-forward on the simulated plant: iterative learning control (ILC), run per
+//! motion with repeated executions of the same motion. It needs repetitions on the arm, so it
+//! cannot be deployed; it bounds what any feed-forward can achieve on that motion.
+//!
+//! The update is a P-type ILC with phase lead and a zero-phase Q-filter (Bristow, Tharayil &
+//! Alleyne, IEEE CSM 2006): after execution k with joint position error
+//! e_k(t) = θd(t) − θa,k(t) (first T achieved rows) and velocity error ė_k,
+//! - u_{k+1}.pos(t) = u_k.pos(t) + γ_p Q[e_k](t + λ),
+//! - u_{k+1}.vel(t) = u_k.vel(t) + γ_v Q[ė_k](t + λ),
+//!
+//! with the lead λ in samples (3, 0.15 s: the flexible joints lag the command by about that),
+//! gains γ_p = 0.6 and γ_v = 0.3 and a 15-sample Q-filter (chosen on three Baxter motions of
+//! the evaluation domain by trying leads 0–4, gains 0.3–0.8 and windows 7–15; smaller leads
+//! diverge after a few iterations), the error past
+//! the last point held at its last value, and Q the Savitzky–Golay filter of the deployment
+//! (zero-phase, so it adds no lag) that keeps sensor noise from accumulating. The first
+//! command is θd itself; the command's first point is never changed (the arm starts there) and
+//! its last points are blended back onto the goal as the learned models' are, so the arm
+//! settles at the goal. Each iteration uses its own noise seed (a repetition on a real arm
+//! sees new noise); the command with the lowest position error over the iterations is kept
+//! and then scored, like every other method, with the evaluation seed; the run stops early
+//! after three iterations without a better command.
+
+use crate::EvalError;
+use sim::{ExecuteOptions, Mode, Simulator};
+use traj::{SavGol, Trajectory};
+
+/// Settings of the ILC oracle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IlcOptions {
+    /// Executions of each motion at most.
+    pub iterations: usize,
+    /// Learning gain on the position error.
+    pub gain_pos: f64,
+    /// Learning gain on the velocity error.
+    pub gain_vel: f64,
+    /// Phase lead (samples).
+    pub lead: usize,
+    /// Savitzky–Golay window of the Q-filter (samples, odd), order 2.
+    pub filter_window: usize,
+    /// Stop after this many iterations without a new lowest position error.
+    pub patience: usize,
+}
+
+impl Default for IlcOptions {
+    fn default() -> Self {
+        Self {
+            iterations: 20,
+            gain_pos: 0.6,
+            gain_vel: 0.3,
+            lead: 3,
+            filter_window: 15,
+            patience: 3,
+        }
+    }
+}
+
+/// The ILC command for one motion: the best command found and the position error (rad) of
+/// every iteration.
+pub struct Learned {
+    pub command: Trajectory,
+    pub history: Vec<f64>,
+}
+
+/// Summed absolute joint position error per point over the first `desired.len()` samples.
+fn pos_error(desired: &Trajectory, achieved: &Trajectory) -> f64 {
+    let t = desired.len();
+    (0..t)
+        .map(|r| {
+            (0..desired.dof())
+                .map(|j| (desired.pos[(r, j)] - achieved.pos[(r, j)]).abs())
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        / t as f64
+}
+
+/// Runs ILC on `desired` (speed `speed` rad/s) on `sim`; execution k gets noise seed
+/// `seed ^ (k + 1)·φ`.
+pub fn learn(
+    sim: &Simulator,
+    desired: &Trajectory,
+    speed: f64,
+    seed: u64,
+    opts: &IlcOptions,
+) -> Result<Learned, EvalError> {
+    let (t_len, n) = (desired.len(), desired.dof());
+    let largest_odd = if t_len % 2 == 1 { t_len } else { t_len - 1 };
+    let sg = SavGol::new(opts.filter_window.min(largest_odd).max(3), 2)?;
+    let blend = ((deploy::GOAL_BLEND_S / desired.dt).round() as usize).clamp(1, t_len);
+    let mut command = desired.clone();
+    let mut best = (f64::INFINITY, command.clone());
+    let mut history = Vec::with_capacity(opts.iterations);
+    let (mut e, mut f) = (vec![0.0; t_len], vec![0.0; t_len]);
+    let mut since_best = 0;
+    for k in 0..opts.iterations {
+        let s = seed ^ (k as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        let run = sim
+            .run(Mode::PositionWId, desired, &command, speed, s, ExecuteOptions::default())
+            .map_err(|source| EvalError::Plant {
+                what: format!("ILC iteration {k}"),
+                source: Box::new(source),
+            })?;
+        let a = &run.recording.achieved;
+        let err = pos_error(desired, a);
+        history.push(err);
+        if err < best.0 {
+            best = (err, command.clone());
+            since_best = 0;
+        } else {
+            since_best += 1;
+            if since_best >= opts.patience {
+                break;
+            }
+        }
+        for (gain, d, m, c) in [
+            (opts.gain_pos, &desired.pos, &a.pos, &mut command.pos),
+            (opts.gain_vel, &desired.vel, &a.vel, &mut command.vel),
+        ] {
+            for j in 0..n {
+                for t in 0..t_len {
+                    let r = (t + opts.lead).min(t_len - 1);
+                    e[t] = d[(r, j)] - m[(r, j)];
+                }
+                sg.apply(&e, &mut f)?;
+                for t in 1..t_len {
+                    // Back onto the desired trajectory over the goal blend, as deployment does.
+                    let i = t as f64 - (t_len - blend) as f64;
+                    let w = if i > 0.0 {
+                        let x = i / blend as f64;
+                        1.0 - x * x * (3.0 - 2.0 * x)
+                    } else {
+                        1.0
+                    };
+                    c[(t, j)] += w * gain * f[t];
+                    c[(t, j)] = d[(t, j)] + w * (c[(t, j)] - d[(t, j)]);
+                }
+            }
+        }
+        let limits = sim.arm().limits();
+        for (j, l) in limits.iter().enumerate() {
+            for t in 0..t_len {
+                command.pos[(t, j)] = command.pos[(t, j)].clamp(l.lower, l.upper);
+                command.vel[(t, j)] = command.vel[(t, j)].clamp(-l.velocity, l.velocity);
+            }
+        }
+    }
+    Ok(Learned {
+        command: best.1,
+        history,
+    })
+}

@@ -1,0 +1,160 @@
+/* A C client of the Foresight C ABI: loads a model, runs feed-forward over a buffer, streams
+ * it one window per tick, and checks every number against the values the Rust side computed
+ * with the deploy crate (bit for bit), plus the error paths. Built and run by
+ * crates/foresight-c/tests/c_client.rs with the system `cc`.
+ *
+ * Usage: client MODEL FORWARD_MODEL DATA
+ * DATA: uint64 T, uint64 N, then doubles: pos, vel, acc (T x N each), feed-forward cmd_pos,
+ * cmd_vel (T x N each), its clamp count, raw cmd_pos, raw cmd_vel (T x N each), the streamed
+ * commands ((T - 1) x 2N), their clamp count. */
+
+#include "foresight.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int checks = 0, failures = 0;
+
+#define CHECK(cond, what)                                                         \
+    do {                                                                          \
+        checks++;                                                                 \
+        if (!(cond)) {                                                            \
+            failures++;                                                           \
+            fprintf(stderr, "FAIL %s:%d: %s (%s)\n", __FILE__, __LINE__, (what), \
+                    fs_last_error() ? fs_last_error() : "no error message");     \
+        }                                                                         \
+    } while (0)
+
+static double *take(FILE *f, size_t n) {
+    double *v = malloc(n * sizeof(double) + 1);
+    if (!v || fread(v, sizeof(double), n, f) != n) {
+        fprintf(stderr, "short data file\n");
+        exit(2);
+    }
+    return v;
+}
+
+static int same(const double *a, const double *b, size_t n) {
+    return memcmp(a, b, n * sizeof(double)) == 0;
+}
+
+static int says(const char *needle) {
+    const char *e = fs_last_error();
+    return e != NULL && strstr(e, needle) != NULL;
+}
+
+int main(int argc, char **argv) {
+    if (argc != 4) {
+        fprintf(stderr, "usage: client MODEL FORWARD_MODEL DATA\n");
+        return 2;
+    }
+    FILE *f = fopen(argv[3], "rb");
+    uint64_t dims[2];
+    if (!f || fread(dims, sizeof(uint64_t), 2, f) != 2) {
+        fprintf(stderr, "cannot read %s\n", argv[3]);
+        return 2;
+    }
+    size_t t_len = (size_t)dims[0], n = (size_t)dims[1], tn = t_len * n;
+    double *pos = take(f, tn), *vel = take(f, tn), *acc = take(f, tn);
+    double *ff_pos = take(f, tn), *ff_vel = take(f, tn), *ff_clamped = take(f, 1);
+    double *raw_pos = take(f, tn), *raw_vel = take(f, tn);
+    double *steps = take(f, (t_len - 1) * 2 * n), *step_clamped = take(f, 1);
+    fclose(f);
+
+    FsModel *model = NULL;
+    CHECK(fs_model_load(argv[1], &model) == FS_OK, "load the model");
+    if (!model) return 1;
+    CHECK(fs_model_joint_count(model) == n, "joint count");
+    CHECK(strcmp(fs_model_joint_name(model, 0), "j0") == 0, "first joint name");
+    CHECK(fs_model_joint_name(model, n) == NULL, "no joint past the last");
+    CHECK(fs_model_dt(model) == 0.05, "dt");
+    FsJointLimit limit;
+    CHECK(fs_model_limit(model, 0, &limit) == FS_OK, "limit of joint 0");
+    CHECK(limit.lower == -2.0 && limit.upper == 2.0 && limit.velocity == 1.5, "limit values");
+    CHECK(isnan(limit.acceleration), "no acceleration limit is NaN");
+    CHECK(fs_model_limit(model, n, &limit) == FS_ERR_SIZE && says("joint 7"), "limit past the last");
+
+    /* Feed-forward over a buffer, filtered and raw. */
+    double *cmd_pos = malloc(tn * sizeof(double)), *cmd_vel = malloc(tn * sizeof(double));
+    size_t clamped = 12345;
+    CHECK(fs_feedforward(model, t_len, pos, vel, acc, false, cmd_pos, cmd_vel, &clamped) == FS_OK,
+          "feedforward");
+    CHECK(same(cmd_pos, ff_pos, tn) && same(cmd_vel, ff_vel, tn), "feedforward commands");
+    CHECK((double)clamped == ff_clamped[0] && clamped > 0, "feedforward clamp count");
+    CHECK(fs_feedforward(model, t_len, pos, vel, acc, true, cmd_pos, cmd_vel, &clamped) == FS_OK,
+          "raw feedforward");
+    CHECK(same(cmd_pos, raw_pos, tn) && same(cmd_vel, raw_vel, tn) && clamped == 0,
+          "raw commands");
+    CHECK(fs_feedforward(model, t_len, pos, NULL, acc, false, cmd_pos, cmd_vel, NULL) ==
+                  FS_ERR_NULL && says("argument `vel` is NULL"),
+          "NULL velocities");
+
+    /* Streaming: pass 0 by windows, pass 1 by samples; both from rest. */
+    FsStepper *stepper = NULL;
+    CHECK(fs_stepper_new(model, &stepper) == FS_OK, "stepper");
+    if (!stepper) return 1;
+    double *window = malloc(6 * n * sizeof(double)), *cmd = malloc(2 * n * sizeof(double));
+    for (int pass = 0; pass < 2; pass++) {
+        fs_stepper_reset(stepper);
+        size_t total = 0, c = 0;
+        int all_same = 1;
+        for (size_t t = 0; t + 1 < t_len; t++) {
+            const double *parts[6] = {pos + t * n,       vel + t * n,       acc + t * n,
+                                      pos + (t + 1) * n, vel + (t + 1) * n, acc + (t + 1) * n};
+            int rc;
+            if (pass == 0) {
+                for (int k = 0; k < 6; k++) memcpy(window + k * n, parts[k], n * sizeof(double));
+                rc = fs_stepper_step(stepper, window, 6 * n, cmd, 2 * n, &c);
+            } else {
+                rc = fs_stepper_step_samples(stepper, n, parts[0], parts[1], parts[2], parts[3],
+                                             parts[4], parts[5], cmd, 2 * n, &c);
+            }
+            all_same &= rc == FS_OK && same(cmd, steps + t * 2 * n, 2 * n);
+            total += c;
+        }
+        CHECK(all_same, pass == 0 ? "streamed commands by window" : "streamed commands by samples");
+        CHECK((double)total == step_clamped[0], "streamed clamp count");
+    }
+
+    /* Faults of a step: each named, none fatal. */
+    window[3] = NAN;
+    CHECK(fs_stepper_step(stepper, window, 6 * n, cmd, 2 * n, NULL) == FS_ERR_NON_FINITE &&
+              says("non-finite value in input window at row 0, column 3"),
+          "a NaN in the window");
+    CHECK(fs_stepper_step(stepper, window, 6 * n - 1, cmd, 2 * n, NULL) == FS_ERR_SIZE &&
+              says("window of 41 and output of 14 values; the model needs 42 and 14"),
+          "a short window");
+    CHECK(fs_stepper_step(NULL, window, 6 * n, cmd, 2 * n, NULL) == FS_ERR_NULL &&
+              says("argument `stepper` is NULL"),
+          "a NULL stepper");
+
+    /* Files that are not usable models. */
+    FsModel *none = NULL;
+    CHECK(fs_model_load("/nonexistent/m.safetensors", &none) == FS_ERR_IO &&
+              says("/nonexistent/m.safetensors") && none == NULL,
+          "a missing file");
+    CHECK(fs_model_load(argv[3], &none) == FS_ERR_MODEL && none == NULL, "not a model file");
+    FsModel *fin = NULL;
+    FsStepper *fin_stepper = NULL;
+    CHECK(fs_model_load(argv[2], &fin) == FS_OK, "load a forward model");
+    CHECK(fs_stepper_new(fin, &fin_stepper) == FS_ERR_FORWARD_MODEL && fin_stepper == NULL &&
+              says("forward model"),
+          "a forward model streams no commands");
+    CHECK(fs_feedforward(fin, t_len, pos, vel, acc, false, cmd_pos, cmd_vel, NULL) ==
+              FS_ERR_FORWARD_MODEL,
+          "a forward model gives no feed-forward");
+
+    fs_stepper_free(stepper);
+    fs_model_free(fin);
+    fs_model_free(model);
+    fs_model_free(NULL);
+    fs_stepper_free(NULL);
+    printf("c client: %d passed, %d failed\n", checks - failures, failures);
+    free(pos), free(vel), free(acc), free(ff_pos), free(ff_vel), free(ff_clamped);
+    free(raw_pos), free(raw_vel), free(steps), free(step_clamped);
+    free(cmd_pos), free(cmd_vel), free(window), free(cmd);
+    return failures == 0 ? 0 : 1;
+}
