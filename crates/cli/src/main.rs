@@ -22,7 +22,7 @@ struct Cli {
 enum Command {
     /// Run the whole paper on the built-in simulated Baxter: calibrate, collect, train, evaluate, report.
     Reproduce(cmd::reproduce::Args),
-    /// Show a robot model: chain, limits, forward kinematics, gravity, mass matrix, dynamics.
+    /// Show a robot model (chain, limits, kinematics, dynamics); `robot ik`: inverse kinematics.
     Robot(cmd::robot::Args),
     /// Run the functional training motions through the simulated arm into a dataset file.
     Collect(cmd::collect::Args),

@@ -296,7 +296,7 @@ fn ik_round_trip_through_fk() {
                 .as_array()
                 .unwrap()
                 .iter()
-                .map(|row| flat(row))
+                .map(flat)
                 .collect();
             // URDF rpy of R = Rz(y) Ry(p) Rx(r).
             let rpy = [

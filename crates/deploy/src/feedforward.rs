@@ -220,5 +220,16 @@ pub fn feedforward(
             }
         }
     }
+    // Wild inputs can overflow inside the filter (a sum of values near f64::MAX); such a
+    // command is an error, never an output (an infinite value survives an infinite bound).
+    for (what, m) in [("command pos", &cmd.pos), ("command vel", &cmd.vel), ("command acc", &cmd.acc)] {
+        if let Some(k) = m.iter().position(|v| !v.is_finite()) {
+            return Err(DeployError::NonFinite {
+                what: what.into(),
+                row: k % t_len,
+                col: k / t_len,
+            });
+        }
+    }
     Ok((cmd, report))
 }

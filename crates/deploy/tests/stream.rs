@@ -204,7 +204,7 @@ fn clamp_command_keeps_commands_inside_the_limits() {
             "{p0} {v0}"
         );
         assert!(
-            !(p == l.upper && v > 0.0) && !(p == l.lower && v < 0.0),
+            !((p == l.upper && v > 0.0) || (p == l.lower && v < 0.0)),
             "{p0} {v0}"
         );
         let inside = (l.lower..=l.upper).contains(&p0);

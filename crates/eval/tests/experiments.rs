@@ -32,7 +32,10 @@ fn baseline_matches_the_calibration_protocol_and_threads_do_not_matter() {
         .install(|| main_table(&setup, &Methods::default(), &motions))
         .unwrap();
     assert_eq!(one, three, "results depend on the thread count");
-    assert_eq!(one.keys().collect::<Vec<_>>(), ["baseline", "position"]);
+    assert_eq!(
+        one.keys().collect::<Vec<_>>(),
+        ["baseline", "ilc", "position"]
+    );
 
     // Independent path: sim's own collection and calibration's figures.
     for (key, mode) in [
@@ -303,10 +306,15 @@ fn the_quick_protocol_runs_end_to_end_and_writes_a_report() {
             "fc",
             "fin_dwh",
             "fin_dwh_unfrozen",
+            "ilc",
             "position",
             "rnn"
         ]
     );
+    // The ILC oracle improves on the baseline and, not being deployable, has no runtime.
+    let ilc = results.methods["ilc"].pos.mean;
+    assert!(ilc < results.methods["baseline"].pos.mean);
+    assert!(results.methods["ilc"].runtime_s.is_none());
     assert!(results.methods.values().all(|m| m.n == scale.n_main));
     assert_eq!(results.payload.len(), 2 * scale.payloads.len());
     assert_eq!(results.speed_sweep.len(), 2 * scale.sweep_speeds.len());

@@ -153,6 +153,24 @@ fn fuzz_ros2_mcap() {
 }
 
 #[test]
+fn fuzz_import_fixtures() {
+    let f = ros_common::fixtures();
+    fuzz_file(&f.join("ros1/import_goal_js.bag"), None, iters(200), 15);
+    fuzz_file(
+        &f.join("ros2/import_state_jazzy.mcap"),
+        None,
+        iters(200),
+        16,
+    );
+    fuzz_file(
+        &f.join("ros2/import_traj_js_split/import_traj_js_split_1.mcap"),
+        Some("dir"),
+        iters(200),
+        17,
+    );
+}
+
+#[test]
 fn fuzz_ros2_db3() {
     let f = ros_common::fixtures();
     fuzz_file(

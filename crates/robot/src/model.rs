@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 pub type FrameId = usize;
 
 /// Joint limits: position (rad; ±∞ for a continuous joint), speed (rad/s), torque (N m), and
-/// acceleration (rad/s²) where the robot's documentation gives one (URDF has none).
+/// acceleration (rad/s²) where the robot's documentation gives one (URDF only from 1.2).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct JointLimit {
     #[serde(with = "unbounded::lower")]

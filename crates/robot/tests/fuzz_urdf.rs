@@ -7,7 +7,8 @@
 //! `cargo test` runs a short campaign (3,000 cases). The long one:
 //! `FORESIGHT_FUZZ_CASES=1000000 cargo test --release -p robot --test fuzz_urdf -- --nocapture`
 //! (`FORESIGHT_FUZZ_SEED` picks another seed); it prints the counts recorded in BENCHMARKS.md.
-//! A hang would show as a test that never ends; the slowest case is printed.
+//! A hang would show as a test that never ends; the slowest case is printed. A crash of the
+//! whole process leaves its input in the file `FORESIGHT_FUZZ_DUMP` names, when set.
 
 mod common;
 
@@ -298,6 +299,9 @@ fn mutated_urdfs_never_panic() {
     for (xml, base, tip) in seeds {
         exercise(xml, base, tip).expect("the seeds are valid");
     }
+    // A case that aborts the process (a stack overflow) cannot be reported; with this set,
+    // each case is written there first (base and tip on the first line), so the last one is kept.
+    let dump = std::env::var_os("FORESIGHT_FUZZ_DUMP");
     let mut rng = Rng(seed);
     let (mut loaded, mut panics) = (0u64, 0u64);
     let mut errors: BTreeMap<String, u64> = BTreeMap::new();
@@ -315,6 +319,9 @@ fn mutated_urdfs_never_panic() {
             tip = NAMES[rng.below(NAMES.len())];
         }
         let text = String::from_utf8_lossy(&doc);
+        if let Some(path) = &dump {
+            std::fs::write(path, format!("{base} {tip}\n{text}")).unwrap();
+        }
         let t = Instant::now();
         let outcome = catch_unwind(AssertUnwindSafe(|| exercise(&text, base, tip)));
         let took = t.elapsed();

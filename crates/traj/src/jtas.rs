@@ -27,8 +27,7 @@
 //! Because all knots are equally spaced, with four or more knots the position curve equals the
 //! natural cubic spline through the knots in time, which the tests use as an independent check.
 
-use crate::error::{check_finite, check_state_len, TrajError};
-use crate::Trajectory;
+use crate::piecewise::{Piecewise, Segment};
 
 /// Which command channels the server receives besides positions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,140 +51,23 @@ impl Channels {
     };
 }
 
-/// Bezier interpolation of one command trajectory; [`Interpolator::sample`] does not allocate.
+/// Bezier interpolation of one command trajectory ([`crate::piecewise`] does the rest).
+pub type Interpolator = Piecewise<Bezier>;
+
+/// One cubic Bezier segment: its four control points.
 #[derive(Clone, Debug)]
-pub struct Interpolator {
-    dof: usize,
-    dt: f64,
-    segments: usize,
-    channels: Channels,
-    /// Bezier points per (joint, segment), index `joint * segments + segment`; empty if not
-    /// supplied.
-    pos: Vec<[f64; 4]>,
-    vel: Vec<[f64; 4]>,
-    acc: Vec<[f64; 4]>,
-}
+pub struct Bezier([f64; 4]);
 
-impl Interpolator {
-    /// Fit the server's splines to `cmd` (knots `dt` apart) given the arm's `current` position
-    /// (rad, used only for a one-point goal).
-    pub fn new(cmd: &Trajectory, channels: Channels, current: &[f64]) -> Result<Self, TrajError> {
-        cmd.validate()?;
-        let (len, dof) = (cmd.len(), cmd.dof());
-        if current.len() != dof {
-            return Err(TrajError::Dimension {
-                what: "current position",
-                expected: dof,
-                got: current.len(),
-            });
-        }
-        check_finite("current position", current)?;
-
-        let one_point = len == 1;
-        let knots = if one_point { 2 } else { len };
-        let mut this = Self {
-            dof,
-            dt: cmd.dt,
-            segments: knots - 1,
-            channels,
-            pos: Vec::new(),
-            vel: Vec::new(),
-            acc: Vec::new(),
-        };
-        let mut values = vec![0.0; knots];
-        for (j, &now) in current.iter().enumerate() {
-            // Positions: the knots as given (current position first for a one-point goal).
-            for (k, v) in values.iter_mut().enumerate() {
-                *v = if one_point && k == 0 {
-                    now
-                } else {
-                    cmd.pos[(k.min(len - 1), j)]
-                };
-            }
-            this.pos.extend(bezier_segments(&values));
-        }
-        for (on, m, out) in [
-            (channels.velocities, &cmd.vel, &mut this.vel),
-            (channels.accelerations, &cmd.acc, &mut this.acc),
-        ] {
-            if !on {
-                continue;
-            }
-            for j in 0..dof {
-                for (k, v) in values.iter_mut().enumerate() {
-                    *v = m[(k.min(len - 1), j)];
-                }
-                values[knots - 1] = 0.0; // the server forces the final velocity/acceleration to 0
-                out.extend(bezier_segments(&values));
-            }
-        }
-        Ok(this)
+impl Segment for Bezier {
+    fn fit(p: &[f64], _dt: f64) -> Vec<Self> {
+        bezier_segments(p).into_iter().map(Bezier).collect()
     }
 
-    /// Number of joints.
-    pub fn dof(&self) -> usize {
-        self.dof
-    }
-
-    /// The channels supplied at construction.
-    pub fn channels(&self) -> Channels {
-        self.channels
-    }
-
-    /// Time of the last knot (s); the final point is held from then on.
-    pub fn end_time(&self) -> f64 {
-        self.segments as f64 * self.dt
-    }
-
-    /// The interpolated command at time `t` (s from the first point): positions (rad),
-    /// velocities (rad/s) and accelerations (rad/s²), zeros for channels not supplied.
-    /// Each slice must have length [`Interpolator::dof`].
-    pub fn sample(
-        &self,
-        t: f64,
-        pos: &mut [f64],
-        vel: &mut [f64],
-        acc: &mut [f64],
-    ) -> Result<(), TrajError> {
-        check_state_len(
-            self.dof,
-            ["sample pos", "sample vel", "sample acc"],
-            [&*pos, &*vel, &*acc],
-        )?;
-        if !t.is_finite() {
-            return Err(TrajError::NonFinite {
-                what: "sample time",
-                index: 0,
-                value: t,
-            });
-        }
-        let (seg, u) = if t <= 0.0 {
-            (0, 0.0)
-        } else if t >= self.end_time() {
-            (self.segments - 1, 1.0)
-        } else {
-            let seg = ((t / self.dt) as usize).min(self.segments - 1);
-            (seg, (t - seg as f64 * self.dt) / self.dt)
-        };
-        let basis = bernstein(u);
-        let at = |b: &[[f64; 4]], j: usize| -> f64 {
-            let p = &b[j * self.segments + seg];
-            basis[0] * p[0] + basis[1] * p[1] + basis[2] * p[2] + basis[3] * p[3]
-        };
-        for j in 0..self.dof {
-            pos[j] = at(&self.pos, j);
-            vel[j] = if self.channels.velocities {
-                at(&self.vel, j)
-            } else {
-                0.0
-            };
-            acc[j] = if self.channels.accelerations {
-                at(&self.acc, j)
-            } else {
-                0.0
-            };
-        }
-        Ok(())
+    /// The segment parameter is `s / dt`.
+    fn at(&self, s: f64, dt: f64) -> f64 {
+        let b = bernstein(s / dt);
+        let p = &self.0;
+        b[0] * p[0] + b[1] * p[1] + b[2] * p[2] + b[3] * p[3]
     }
 }
 
@@ -249,6 +131,8 @@ fn bezier_segments(p: &[f64]) -> Vec<[f64; 4]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::TrajError;
+    use crate::Trajectory;
     use crate::spline::{Boundary, CubicSpline};
     use nalgebra::DMatrix;
 

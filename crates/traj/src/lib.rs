@@ -18,6 +18,7 @@ mod error;
 pub mod generator;
 pub mod jtas;
 pub mod minjerk;
+pub mod piecewise;
 pub mod savgol;
 pub mod server;
 pub mod sets;

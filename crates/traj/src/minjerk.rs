@@ -18,7 +18,7 @@
 //! of Hoff & Arbib; rest to rest it is p₀ + h (10τ³ − 15τ⁴ + 6τ⁵), τ = t/T, h = p₁ − p₀.
 
 use crate::error::{check_finite, check_positive, check_state_len, TrajError};
-use crate::jtas::Channels;
+use crate::piecewise::{Piecewise, Segment};
 use crate::Trajectory;
 use nalgebra::DMatrix;
 
@@ -67,127 +67,20 @@ fn segments(p: &[f64], dt: f64) -> Vec<[f64; 6]> {
         .collect()
 }
 
-/// Minimum-jerk interpolation of one command trajectory; [`MinJerk::sample`] does not allocate.
+/// Minimum-jerk interpolation of one command trajectory ([`crate::piecewise`] does the rest).
+pub type MinJerk = Piecewise<Quintic>;
+
+/// One quintic segment: its coefficients c₀…c₅ in seconds.
 #[derive(Clone, Debug)]
-pub struct MinJerk {
-    dof: usize,
-    dt: f64,
-    segments: usize,
-    channels: Channels,
-    /// Quintics per (joint, segment), index `joint * segments + segment`; empty if not supplied.
-    pos: Vec<[f64; 6]>,
-    vel: Vec<[f64; 6]>,
-    acc: Vec<[f64; 6]>,
-}
+pub struct Quintic([f64; 6]);
 
-impl MinJerk {
-    /// Fits the server's quintics to `cmd` (knots `dt` apart) given the arm's `current`
-    /// position (rad, used only for a one-point goal).
-    pub fn new(cmd: &Trajectory, channels: Channels, current: &[f64]) -> Result<Self, TrajError> {
-        cmd.validate()?;
-        let (len, dof) = (cmd.len(), cmd.dof());
-        if current.len() != dof {
-            return Err(TrajError::Dimension {
-                what: "current position",
-                expected: dof,
-                got: current.len(),
-            });
-        }
-        check_finite("current position", current)?;
-        let one_point = len == 1;
-        let knots = if one_point { 2 } else { len };
-        let mut this = Self {
-            dof,
-            dt: cmd.dt,
-            segments: knots - 1,
-            channels,
-            pos: Vec::new(),
-            vel: Vec::new(),
-            acc: Vec::new(),
-        };
-        let mut values = vec![0.0; knots];
-        for (j, &now) in current.iter().enumerate() {
-            for (k, v) in values.iter_mut().enumerate() {
-                *v = if one_point && k == 0 {
-                    now
-                } else {
-                    cmd.pos[(k.min(len - 1), j)]
-                };
-            }
-            this.pos.extend(segments(&values, cmd.dt));
-        }
-        for (on, m, out) in [
-            (channels.velocities, &cmd.vel, &mut this.vel),
-            (channels.accelerations, &cmd.acc, &mut this.acc),
-        ] {
-            if !on {
-                continue;
-            }
-            for j in 0..dof {
-                for (k, v) in values.iter_mut().enumerate() {
-                    *v = m[(k.min(len - 1), j)];
-                }
-                values[knots - 1] = 0.0;
-                out.extend(segments(&values, cmd.dt));
-            }
-        }
-        Ok(this)
+impl Segment for Quintic {
+    fn fit(p: &[f64], dt: f64) -> Vec<Self> {
+        segments(p, dt).into_iter().map(Quintic).collect()
     }
 
-    /// Number of joints.
-    pub fn dof(&self) -> usize {
-        self.dof
-    }
-
-    /// Time of the last knot (s); the final point is held from then on.
-    pub fn end_time(&self) -> f64 {
-        self.segments as f64 * self.dt
-    }
-
-    /// The interpolated command at time `t` (s from the first point): positions (rad),
-    /// velocities (rad/s) and accelerations (rad/s²) of the supplied channels, zeros otherwise.
-    pub fn sample(
-        &self,
-        t: f64,
-        pos: &mut [f64],
-        vel: &mut [f64],
-        acc: &mut [f64],
-    ) -> Result<(), TrajError> {
-        check_state_len(
-            self.dof,
-            ["sample pos", "sample vel", "sample acc"],
-            [&*pos, &*vel, &*acc],
-        )?;
-        if !t.is_finite() {
-            return Err(TrajError::NonFinite {
-                what: "sample time",
-                index: 0,
-                value: t,
-            });
-        }
-        let (seg, s) = if t <= 0.0 {
-            (0, 0.0)
-        } else if t >= self.end_time() {
-            (self.segments - 1, self.dt)
-        } else {
-            let seg = ((t / self.dt) as usize).min(self.segments - 1);
-            (seg, t - seg as f64 * self.dt)
-        };
-        let at = |c: &[[f64; 6]], j: usize| eval(&c[j * self.segments + seg], s)[0];
-        for j in 0..self.dof {
-            pos[j] = at(&self.pos, j);
-            vel[j] = if self.channels.velocities {
-                at(&self.vel, j)
-            } else {
-                0.0
-            };
-            acc[j] = if self.channels.accelerations {
-                at(&self.acc, j)
-            } else {
-                0.0
-            };
-        }
-        Ok(())
+    fn at(&self, s: f64, _dt: f64) -> f64 {
+        eval(&self.0, s)[0]
     }
 }
 
@@ -278,6 +171,7 @@ pub fn concat(a: &Trajectory, b: &Trajectory) -> Result<Trajectory, TrajError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::jtas::Channels;
 
     #[test]
     fn rest_to_rest_matches_the_analytic_minimum_jerk_profile() {
@@ -320,9 +214,9 @@ mod tests {
             assert!((p[0] - cmd.pos[(k, 0)]).abs() < 1e-12, "knot {k}");
         }
         // Knot 1: slopes 2 and 4 (same sign) → 3 rad/s; knot 2: slopes 4 and −2 → 0.
-        let seg = |j: usize| &m.pos[j];
-        assert!((eval(seg(0), 0.05)[1] - 3.0).abs() < 1e-9);
-        assert!(eval(seg(1), 0.05)[1].abs() < 1e-12);
+        let seg = segments(&[0.0, 0.1, 0.3, 0.2, 0.2], 0.05);
+        assert!((eval(&seg[0], 0.05)[1] - 3.0).abs() < 1e-9);
+        assert!(eval(&seg[1], 0.05)[1].abs() < 1e-12);
         m.sample(-1.0, &mut p, &mut v, &mut a).unwrap();
         assert_eq!(p[0], 0.0);
         m.sample(9.0, &mut p, &mut v, &mut a).unwrap();

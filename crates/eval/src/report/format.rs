@@ -57,7 +57,7 @@ pub(crate) fn micros(s: Stat) -> String {
 pub(crate) fn signed_pct(p: Option<f64>) -> String {
     match p.map(f64::round) {
         None => "—".to_string(),
-        Some(r) if r == 0.0 => "0%".to_string(),
+        Some(0.0) => "0%".to_string(),
         Some(r) => format!("{r:+.0}%"),
     }
 }

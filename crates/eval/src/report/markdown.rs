@@ -252,7 +252,12 @@ fn speed_table(out: &mut String, r: &Results) {
             pm(row.eef_cm, EEF_DP)
         );
     }
-    let _ = writeln!(out, "\n![error against maximum speed]({FIG_SPEED})\n");
+    let _ = writeln!(
+        out,
+        "\nIn the figure: means with their 95% confidence intervals as bars, joint errors {}; the two methods are drawn slightly apart along the speed axis so that their bars do not overlap.\n",
+        summed_over(r.run.joints)
+    );
+    let _ = writeln!(out, "![error against maximum speed]({FIG_SPEED})\n");
 }
 
 fn pregrasp_section(out: &mut String, p: &PregraspSummary) {
@@ -322,7 +327,7 @@ pub(crate) fn render(r: &Results, has_examples: bool, has_pregrasp_trace: bool) 
     }
     let _ = writeln!(out, "## Figures\n");
     if has_examples {
-        let _ = writeln!(out, "Shoulder yaw on one held-out trajectory: position, position error, velocity, velocity error (desired blue, baseline red dashed, FIN-DWH green, FIN-DWH command magenta dotted).\n");
+        let _ = writeln!(out, "Shoulder yaw on one held-out trajectory: position, position error, velocity, velocity error (desired blue, baseline red dashed, FIN-DWH green, FIN-DWH command magenta dotted). All four panels span the whole achieved motion; after its end the desired trajectory holds its final point.\n");
         let _ = writeln!(out, "![shoulder yaw example]({FIG_JOINT})\n");
         let _ = writeln!(
             out,
@@ -333,7 +338,7 @@ pub(crate) fn render(r: &Results, has_examples: bool, has_pregrasp_trace: bool) 
     if has_pregrasp_trace {
         let _ = writeln!(
             out,
-            "Sphere–box distance during the first pre-grasp placement.\n"
+            "Sphere–box distance during the first pre-grasp placement: the final approach (left) and the closest approach, zoomed (right). The shaded band below 0 is contact; a dot marks each path's closest approach, whose distance the legend gives.\n"
         );
         let _ = writeln!(out, "![pre-grasp clearance]({FIG_PREGRASP})\n");
     }

@@ -1,0 +1,163 @@
+//! `fs_stepper_step` and `fs_stepper_reset` make no allocator call, on success and on every
+//! failure (a NaN, a short window, a NULL stepper), counted by a global allocator; the
+//! failure's message is put into words only when `fs_last_error` asks.
+
+use foresight_c::{
+    fs_last_error, fs_model_free, fs_model_load, fs_stepper_free, fs_stepper_new, fs_stepper_reset,
+    fs_stepper_step, FsModel, FsStepper, FS_ERR_NON_FINITE, FS_ERR_NULL, FS_ERR_SIZE, FS_OK,
+};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::ffi::{CStr, CString};
+
+struct Counting;
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+fn note() {
+    if COUNTING.try_with(Cell::get).unwrap_or(false) {
+        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+    }
+}
+
+// SAFETY: every call is forwarded to the system allocator unchanged.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        note();
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        note();
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        note();
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static ALLOC: Counting = Counting;
+
+fn allocations(f: impl FnOnce()) -> usize {
+    COUNT.with(|c| c.set(0));
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    COUNT.with(Cell::get)
+}
+
+fn last_error() -> String {
+    let p = fs_last_error();
+    assert!(!p.is_null());
+    // SAFETY: a NUL-terminated message valid until the next call.
+    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+}
+
+#[test]
+fn a_step_makes_no_allocator_call_even_when_it_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.safetensors");
+    deploy::testing::model(deploy::Arch::FinDwh, 7, 4)
+        .save(&path)
+        .unwrap();
+    let c_path = CString::new(path.to_str().unwrap()).unwrap();
+    let (mut model, mut stepper): (*mut FsModel, *mut FsStepper) =
+        (std::ptr::null_mut(), std::ptr::null_mut());
+    // SAFETY: valid pointers throughout; the handles are freed at the end.
+    unsafe {
+        assert_eq!(fs_model_load(c_path.as_ptr(), &mut model), FS_OK);
+        assert_eq!(fs_stepper_new(model, &mut stepper), FS_OK);
+    }
+    let window: Vec<f64> = (0..42).map(|k| (k as f64 * 0.3).sin()).collect();
+    let mut nan = window.clone();
+    nan[9] = f64::NAN;
+    let mut cmd = [0.0; 14];
+    let mut clamped = 0usize;
+    let mut codes = [0; 5];
+    let n = allocations(|| {
+        // SAFETY: live handles, buffers of the lengths given.
+        unsafe {
+            fs_stepper_reset(stepper);
+            for _ in 0..100 {
+                codes[0] = fs_stepper_step(
+                    stepper,
+                    window.as_ptr(),
+                    42,
+                    cmd.as_mut_ptr(),
+                    14,
+                    &mut clamped,
+                );
+            }
+            codes[1] = fs_stepper_step(
+                stepper,
+                nan.as_ptr(),
+                42,
+                cmd.as_mut_ptr(),
+                14,
+                &mut clamped,
+            );
+            codes[2] = fs_stepper_step(
+                stepper,
+                window.as_ptr(),
+                41,
+                cmd.as_mut_ptr(),
+                14,
+                &mut clamped,
+            );
+            codes[3] = fs_stepper_step(
+                stepper,
+                window.as_ptr(),
+                42,
+                cmd.as_mut_ptr(),
+                13,
+                std::ptr::null_mut(),
+            );
+            codes[4] = fs_stepper_step(
+                std::ptr::null_mut(),
+                window.as_ptr(),
+                42,
+                cmd.as_mut_ptr(),
+                14,
+                &mut clamped,
+            );
+        }
+    });
+    assert_eq!(n, 0, "allocator calls in the step");
+    assert!(allocations(|| drop(std::hint::black_box(vec![0u8; 8]))) >= 2);
+    assert_eq!(
+        codes,
+        [
+            FS_OK,
+            FS_ERR_NON_FINITE,
+            FS_ERR_SIZE,
+            FS_ERR_SIZE,
+            FS_ERR_NULL
+        ]
+    );
+    assert_eq!(last_error(), "argument `stepper` is NULL");
+    // SAFETY: live handles, then freed once.
+    unsafe {
+        fs_stepper_step(
+            stepper,
+            nan.as_ptr(),
+            42,
+            cmd.as_mut_ptr(),
+            14,
+            &mut clamped,
+        );
+        assert_eq!(
+            last_error(),
+            "non-finite value in input window at row 0, column 9"
+        );
+        assert_eq!(
+            last_error(),
+            "non-finite value in input window at row 0, column 9"
+        );
+        fs_stepper_free(stepper);
+        fs_model_free(model);
+    }
+}

@@ -1,0 +1,144 @@
+"""foresight.Model and foresight.Stream against the `foresight` command on the same files."""
+
+import re
+
+import numpy as np
+import pytest
+
+import foresight
+from conftest import desired, read_csv, run, write_csv
+
+
+def cli_feedforward(cli, model_path, tmp_path, pos, vel, acc, *flags):
+    m = foresight.Model(model_path)
+    src, out = tmp_path / "desired.csv", tmp_path / "commands.csv"
+    write_csv(src, m.joints, pos, vel, acc)
+    p = run(cli, "feedforward", "--model", model_path, "--in", src, "--out", out, "--allow-clamp", *flags)
+    _, cp, cv, _ = read_csv(out, len(m.joints))
+    return cp, cv, p.stderr
+
+
+def test_metadata_is_the_model_files(model_path):
+    m = foresight.Model(model_path)
+    assert m.joints == [f"left_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")]
+    assert (m.dt, m.architecture, m.kind, m.robot) == (0.05, "fin_dwh", "inverse", "baxter_left")
+    assert [lim["joint"] for lim in m.limits] == m.joints
+    s1 = m.limits[1]
+    assert s1["lower"] < -2.0 < 1.0 < s1["upper"] and s1["velocity"] > 0
+    assert "fin_dwh" in repr(m)
+
+
+@pytest.mark.parametrize("raw", [False, True])
+def test_feedforward_gives_the_commands_numbers_bit_for_bit(cli, model_path, tmp_path, raw):
+    pos, vel, acc = desired()
+    m = foresight.Model(model_path)
+    cp, cv, report = m.feedforward(pos, vel, acc, raw=raw)
+    want_p, want_v, stderr = cli_feedforward(cli, model_path, tmp_path, pos, vel, acc, *(["--raw"] if raw else []))
+    assert cp.shape == pos.shape and cv.shape == vel.shape
+    assert np.array_equal(cp, want_p) and np.array_equal(cv, want_v)
+    # A real correction, not the desired trajectory passed through.
+    assert 1e-4 < np.abs(cp - pos).max() < 0.5
+    if raw:
+        assert report["checked"] is False and report["total"] == 0
+    else:
+        said = re.search(r"Savitzky-Golay window (\d+), order 2; (\d+) values clamped", stderr)
+        assert said, stderr
+        assert (report["filter_window"], report["total"]) == (int(said[1]), int(said[2]))
+        assert report["checked"] is True and report["joints"] == m.joints
+
+
+def test_non_contiguous_and_float_views_give_the_same_numbers(model_path):
+    pos, vel, acc = desired()
+    m = foresight.Model(model_path)
+    a = m.feedforward(pos, vel, acc)
+    wide = [np.repeat(x, 2, axis=1)[:, ::2] for x in (pos, vel, acc)]
+    b = m.feedforward(*wide)
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+
+
+def cli_error(cli, *args):
+    p = run(cli, *args, check=False)
+    assert p.returncode != 0
+    first = p.stderr.splitlines()[0]
+    assert first.startswith("error: ")
+    return first[len("error: ") :]
+
+
+def test_errors_are_exceptions_with_the_commands_messages(cli, models, tmp_path):
+    model, fin, data = models
+    pos, vel, acc = desired()
+    src = tmp_path / "d.csv"
+    write_csv(src, foresight.Model(model).joints, pos, vel, acc)
+    ff = lambda m: ("feedforward", "--model", m, "--in", src, "--out", tmp_path / "o.csv")  # noqa: E731
+    missing = tmp_path / "missing.safetensors"
+    with pytest.raises(FileNotFoundError) as e:
+        foresight.Model(missing)
+    assert str(e.value) == cli_error(cli, *ff(missing))
+    with pytest.raises(ValueError) as e:
+        foresight.Model(data)
+    assert str(e.value) == cli_error(cli, *ff(data))
+    forward = foresight.Model(fin)
+    assert forward.kind == "forward"
+    with pytest.raises(ValueError) as e:
+        forward.feedforward(pos, vel, acc)
+    assert str(e.value) == cli_error(cli, *ff(fin))
+    with pytest.raises(ValueError, match="forward model"):
+        forward.stream()
+
+
+def test_bad_arrays_are_value_errors(model_path):
+    m = foresight.Model(model_path)
+    pos, vel, acc = desired()
+    with pytest.raises(ValueError, match=r"pos has shape \(80, 6\); the model has 7 joints"):
+        m.feedforward(pos[:, :6], vel[:, :6], acc[:, :6])
+    with pytest.raises(ValueError, match="must be equal"):
+        m.feedforward(pos, vel[:-1], acc)
+    bad = pos.copy()
+    bad[10, 2] = np.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        m.feedforward(bad, vel, acc)
+
+
+def test_a_stream_gives_the_raw_commands_clamped_and_restarts(model_path):
+    m = foresight.Model(model_path)
+    pos, vel, acc = desired()
+    raw_p, raw_v, _ = m.feedforward(pos, vel, acc, raw=True)
+    s = m.stream()
+    assert (s.window_len, s.command_len) == (42, 14)
+    for _ in range(2):
+        s.reset()
+        got = np.array(
+            [s.step(foresight.window(pos[t], vel[t], acc[t], pos[t + 1], vel[t + 1], acc[t + 1])) for t in range(79)]
+        )
+        assert s.report()["total"] == 0  # the motion stays inside Baxter's limits
+        assert np.array_equal(got[:, :7], raw_p[1:]) and np.array_equal(got[:, 7:], raw_v[1:])
+
+
+def test_a_stream_clamps_into_the_limits(model_path):
+    m = foresight.Model(model_path)
+    lo = np.array([lim["lower"] for lim in m.limits])
+    pos, vel, acc = desired(amp=0.0)
+    pos[:] = lo - 0.2  # below every lower bound, moving further down
+    vel[:] = -0.5
+    s = m.stream()
+    cmd = s.step(foresight.window(pos[0], vel[0], acc[0], pos[1], vel[1], acc[1]))
+    assert np.array_equal(cmd[:7], lo) and np.all(cmd[7:] == 0.0)
+    r = s.report()
+    assert r["pos_clamped"] == [1] * 7 and r["vel_clamped"] == [1] * 7 and r["filter_window"] == 0
+
+
+def test_stream_faults_are_value_errors_and_leave_the_state(model_path):
+    m = foresight.Model(model_path)
+    pos, vel, acc = desired()
+    w = [foresight.window(pos[t], vel[t], acc[t], pos[t + 1], vel[t + 1], acc[t + 1]) for t in range(3)]
+    a, b = m.stream(), m.stream()
+    bad = w[1].copy()
+    bad[4] = np.inf
+    a.step(w[0]), b.step(w[0])
+    with pytest.raises(ValueError, match=r"non-finite value in input window at row 0, column 4"):
+        a.step(bad)
+    with pytest.raises(ValueError, match="window of 41 and output of 14 values"):
+        a.step(w[1][:41])
+    assert np.array_equal(a.step(w[1]), b.step(w[1]))
+    with pytest.raises(ValueError, match="a sample of 6 values; the model has 7 joints"):
+        foresight.window(pos[0][:6], vel[0], acc[0], pos[1], vel[1], acc[1])
