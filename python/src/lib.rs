@@ -262,7 +262,8 @@ impl Stream {
     }
 }
 
-/// The 6N-element window from the desired samples at t and t + 1 (N values each).
+/// The 6N-element window from the desired samples at t and t + 1 (N values each; a
+/// `ValueError` when their lengths differ).
 #[pyfunction]
 fn window<'py>(
     py: Python<'py>,
@@ -275,6 +276,18 @@ fn window<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let [p, v, a, p1, v1, a1] =
         [&pos, &vel, &acc, &pos_next, &vel_next, &acc_next].map(|x| x.as_array().to_vec());
+    let names = ["vel", "acc", "pos_next", "vel_next", "acc_next"];
+    if let Some((name, x)) = names
+        .iter()
+        .zip([&v, &a, &p1, &v1, &a1])
+        .find(|(_, x)| x.len() != p.len())
+    {
+        return Err(PyValueError::new_err(format!(
+            "{name} has {} values, pos has {}",
+            x.len(),
+            p.len()
+        )));
+    }
     let mut w = vec![0.0; 6 * p.len()];
     let now = Sample {
         pos: &p,

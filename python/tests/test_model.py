@@ -140,5 +140,5 @@ def test_stream_faults_are_value_errors_and_leave_the_state(model_path):
     with pytest.raises(ValueError, match="window of 41 and output of 14 values"):
         a.step(w[1][:41])
     assert np.array_equal(a.step(w[1]), b.step(w[1]))
-    with pytest.raises(ValueError, match="a sample of 6 values; the model has 7 joints"):
+    with pytest.raises(ValueError, match="vel has 7 values, pos has 6"):
         foresight.window(pos[0][:6], vel[0], acc[0], pos[1], vel[1], acc[1])

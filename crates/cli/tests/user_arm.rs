@@ -121,15 +121,41 @@ fn a_urdf_arm_goes_from_plan_to_simulated_feedforward() {
     let p = s(&profile);
 
     let plan = d.join("plan");
-    foresight(&["plan", "--profile", p, "--minutes", "0.3", "--seed", "5", "--out", s(&plan)]);
+    foresight(&[
+        "plan",
+        "--profile",
+        p,
+        "--minutes",
+        "0.3",
+        "--seed",
+        "5",
+        "--out",
+        s(&plan),
+    ]);
     let desired = plan.join("motion_0000.csv");
     assert!(desired.exists());
 
     let data = d.join("train.fsd");
-    foresight(&["collect", "--profile", p, "--minutes", "4", "--out", s(&data)]);
+    foresight(&[
+        "collect",
+        "--profile",
+        p,
+        "--minutes",
+        "4",
+        "--out",
+        s(&data),
+    ]);
     let model = d.join("dwh.safetensors");
     foresight(&[
-        "train", "--model", "dwh", "--data", s(&data), "--quick", "--quiet", "--out", s(&model),
+        "train",
+        "--model",
+        "dwh",
+        "--data",
+        s(&data),
+        "--quick",
+        "--quiet",
+        "--out",
+        s(&model),
     ]);
     let commands = d.join("commands.csv");
     foresight(&[
@@ -147,7 +173,12 @@ fn a_urdf_arm_goes_from_plan_to_simulated_feedforward() {
         serde_json::from_str(foresight(&args).trim()).unwrap()
     };
     let baseline = run(&[]);
-    let learned = run(&["--commands", s(&commands), "--out", s(&d.join("achieved.csv"))]);
+    let learned = run(&[
+        "--commands",
+        s(&commands),
+        "--out",
+        s(&d.join("achieved.csv")),
+    ]);
     let pos = |v: &Value| v["metrics"]["pos_rad"].as_f64().unwrap();
     assert!(pos(&baseline) > 0.0 && pos(&learned) > 0.0);
     assert!(
@@ -158,13 +189,34 @@ fn a_urdf_arm_goes_from_plan_to_simulated_feedforward() {
     );
     let achieved = std::fs::read_to_string(d.join("achieved.csv")).unwrap();
     let header = achieved.lines().next().unwrap();
-    assert!(header.starts_with("record,sample,time,desired_pos_j1"), "{header}");
+    assert!(
+        header.starts_with("record,sample,time,desired_pos_j1"),
+        "{header}"
+    );
 
     // The model knows its robot: a forward model is refused for feed-forward.
     let fin = d.join("fin.safetensors");
-    foresight(&["train", "--model", "fin", "--data", s(&data), "--quick", "--quiet", "--out", s(&fin)]);
+    foresight(&[
+        "train",
+        "--model",
+        "fin",
+        "--data",
+        s(&data),
+        "--quick",
+        "--quiet",
+        "--out",
+        s(&fin),
+    ]);
     let out = Command::new(env!("CARGO_BIN_EXE_foresight"))
-        .args(["feedforward", "--model", s(&fin), "--in", s(&desired), "--out", s(&d.join("x.csv"))])
+        .args([
+            "feedforward",
+            "--model",
+            s(&fin),
+            "--in",
+            s(&desired),
+            "--out",
+            s(&d.join("x.csv")),
+        ])
         .output()
         .unwrap();
     assert!(!out.status.success());

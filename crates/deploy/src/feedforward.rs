@@ -195,22 +195,12 @@ pub fn feedforward(
     };
     for (j, l) in limits.iter().enumerate() {
         for t in 0..t_len {
-            let p = cmd.pos[(t, j)];
-            let mut v = cmd.vel[(t, j)];
-            if p < l.lower || p > l.upper {
-                cmd.pos[(t, j)] = p.clamp(l.lower, l.upper);
-                report.pos_clamped[j] += 1;
-            }
-            let outward = (p >= l.upper && v > 0.0) || (p <= l.lower && v < 0.0);
-            if outward || v.abs() > l.velocity {
-                v = if outward {
-                    0.0
-                } else {
-                    v.clamp(-l.velocity, l.velocity)
-                };
-                cmd.vel[(t, j)] = v;
-                report.vel_clamped[j] += 1;
-            }
+            let (mut p, mut v) = (cmd.pos[(t, j)], cmd.vel[(t, j)]);
+            let (pc, vc) = crate::stream::clamp_command(l, &mut p, &mut v);
+            cmd.pos[(t, j)] = p;
+            cmd.vel[(t, j)] = v;
+            report.pos_clamped[j] += usize::from(pc);
+            report.vel_clamped[j] += usize::from(vc);
             if let Some(amax) = l.acceleration {
                 let a = &mut cmd.acc[(t, j)];
                 if a.abs() > amax {
@@ -222,7 +212,11 @@ pub fn feedforward(
     }
     // Wild inputs can overflow inside the filter (a sum of values near f64::MAX); such a
     // command is an error, never an output (an infinite value survives an infinite bound).
-    for (what, m) in [("command pos", &cmd.pos), ("command vel", &cmd.vel), ("command acc", &cmd.acc)] {
+    for (what, m) in [
+        ("command pos", &cmd.pos),
+        ("command vel", &cmd.vel),
+        ("command acc", &cmd.acc),
+    ] {
         if let Some(k) = m.iter().position(|v| !v.is_finite()) {
             return Err(DeployError::NonFinite {
                 what: what.into(),

@@ -202,7 +202,10 @@ pub fn run(
     let quiet = |_: usize| {};
     let targets = Targets::for_profile(profile);
     let mut payloads = opts.payloads.clone();
-    if !payloads.iter().any(|&kg| (kg - targets.payload_kg()).abs() < 1e-9) {
+    if !payloads
+        .iter()
+        .any(|&kg| (kg - targets.payload_kg()).abs() < 1e-9)
+    {
         payloads.push(targets.payload_kg());
     }
     let main = eval_motions(profile, opts.n_eval.max(opts.n_payload), 1.0, seed)?;

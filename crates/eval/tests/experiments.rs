@@ -350,8 +350,16 @@ fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
         let first = l.history[0];
         let best = l.history.iter().cloned().fold(f64::INFINITY, f64::min);
         // Iteration 0 sends the desired trajectory: the baseline.
-        assert!(best < 0.5 * first, "ILC {best} vs baseline {first}: {:?}", l.history);
+        assert!(
+            best < 0.5 * first,
+            "ILC {best} vs baseline {first}: {:?}",
+            l.history
+        );
         assert_eq!(l.command.len(), m.traj.len());
-        assert_eq!(l.command.pos.row(0), m.traj.pos.row(0), "the start is not moved");
+        assert_eq!(
+            l.command.pos.row(0),
+            m.traj.pos.row(0),
+            "the start is not moved"
+        );
     }
 }

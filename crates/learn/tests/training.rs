@@ -135,6 +135,12 @@ fn same_seed_same_weights_and_resume_continues_exactly() {
         )
         .unwrap();
         assert_eq!(full.params, again.params, "{arch}: deterministic");
+        let bytes = |k: &str| std::fs::read(dir.path().join(format!("{arch}{k}.safetensors")));
+        assert_eq!(
+            bytes("a").unwrap(),
+            bytes("b").unwrap(),
+            "{arch}: byte-identical files"
+        );
         // Stop after 2 epochs, then resume to 4.
         let out = dir.path().join(format!("{arch}c.safetensors"));
         train(arch, &ds, &cfg(arch, 2), None, &out, &QUIET).unwrap();

@@ -3,8 +3,10 @@
 //! elements overflow the stack and abort the process; no option of theirs bounds the depth,
 //! hence this scan. It counts start tags (quoted attribute values skipped, `<.../>` not
 //! counted) against end tags, and skips comments, CDATA sections, processing instructions and
-//! declarations, which is all it needs: on text the reader rejects anyway, a wrong count can
-//! only refuse it here instead.
+//! declarations where RustyXML ends them: a processing instruction at the first `>` after a
+//! `?` (not only at `?>`), a comment at the first `--` (RustyXML rejects a `--` not followed by
+//! `>`). Where the two could still disagree, RustyXML stops at an error, so nothing nests
+//! beyond what was counted.
 
 /// Deepest element nesting a URDF may have. Real files nest 5 to 8 deep (robot > link >
 /// visual > geometry > mesh, a few more in Gazebo plugins).
@@ -18,19 +20,22 @@ pub(crate) fn too_deep(xml: &str, limit: usize) -> Option<usize> {
     while let Some(offset) = b[i..].iter().position(|&c| c == b'<') {
         let start = i + offset;
         let rest = &b[start..];
-        let skip_past =
-            |end: &[u8]| find(&b[start..], end).map_or(b.len(), |k| start + k + end.len());
+        // Just past the first `end` at or after `from` (or the end of the text).
+        let past = |from: usize, end: &[u8]| {
+            let from = from.min(b.len());
+            find(&b[from..], end).map_or(b.len(), |k| from + k + end.len())
+        };
         i = if rest.starts_with(b"<!--") {
-            skip_past(b"-->")
+            past(start + 4, b"--")
         } else if rest.starts_with(b"<![CDATA[") {
-            skip_past(b"]]>")
+            past(start + 9, b"]]>")
         } else if rest.starts_with(b"<?") {
-            skip_past(b"?>")
+            past(past(start + 2, b"?"), b">")
         } else if rest.starts_with(b"<!") || rest.starts_with(b"</") {
             if rest.starts_with(b"</") {
                 depth = depth.saturating_sub(1);
             }
-            skip_past(b">")
+            past(start, b">")
         } else {
             let (end, self_closing) = tag_end(b, start + 1);
             if !self_closing {
@@ -88,6 +93,26 @@ mod tests {
         assert_eq!(too_deep(&flat, 1), Some(1));
         let deep_line = "<r>\n<s>\n<t>";
         assert_eq!(too_deep(deep_line, 2), Some(3));
+    }
+
+    /// Where RustyXML ends a processing instruction or a comment early, so does the scan: the
+    /// elements after it count (the first one was found by the fuzz test).
+    #[test]
+    fn constructs_end_where_the_reader_ends_them() {
+        let deep = "<b>".repeat(10);
+        for prefix in [
+            "<?xml version=\"1.0\"?",
+            "<?x ? y >",
+            "<!-- a --",
+            "<!-->--",
+        ] {
+            // At least 9 levels remain (the first `<b>`'s `>` may end the instruction).
+            assert_eq!(too_deep(&format!("{prefix}{deep}"), 8), Some(1), "{prefix}");
+        }
+        assert_eq!(
+            too_deep(&format!("<?xml version=\"1.0\"?>{deep}"), 10),
+            None
+        );
     }
 
     #[test]

@@ -1,21 +1,25 @@
-//! Mutation fuzzing of the URDF loader (urdf-rs underneath, then Foresight's checks and
-//! builder): a seeded loop mutates valid URDFs (bytes flipped, ranges cut or doubled, XML
-//! tokens and extreme numbers spliced in, names swapped, deep nesting, truncation) and loads
-//! each one. Every case must end in a model or a typed [`RobotError`], never a panic, and a
-//! model that loads must give finite FK, gravity, mass matrix and ABA at q = 0.
+//! Mutation fuzzing of the URDF loader (urdf-rs underneath, then Foresight's nesting scan,
+//! checks and builder), with the project's fuzz loop (`tests/fuzz/mod.rs`: seeded cases under
+//! `catch_unwind`, timed, replayable with `FORESIGHT_FUZZ_CASE=k`). Half the cases are
+//! URDF-aware edits that keep the XML well formed so that the checks behind the parser are
+//! reached (numbers and attribute values replaced by edge values and other names, elements
+//! duplicated, deep nesting around the bound); the other half are the loop's generic text and
+//! byte mutations. Every case must end in a model or a typed [`RobotError`], never a panic or a
+//! hang, and a model that loads must give finite FK, gravity, mass matrix and ABA at q = 0.
 //!
-//! `cargo test` runs a short campaign (3,000 cases). The long one:
-//! `FORESIGHT_FUZZ_CASES=1000000 cargo test --release -p robot --test fuzz_urdf -- --nocapture`
-//! (`FORESIGHT_FUZZ_SEED` picks another seed); it prints the counts recorded in BENCHMARKS.md.
-//! A hang would show as a test that never ends; the slowest case is printed. A crash of the
-//! whole process leaves its input in the file `FORESIGHT_FUZZ_DUMP` names, when set.
+//! `cargo test` runs 3,000 cases; the long run (counts in BENCHMARKS.md, "Fuzzing: URDF"):
+//! `FORESIGHT_FUZZ_CASES=1000000 cargo test --release -p robot --test fuzz_urdf -- --nocapture`.
+//! A stack overflow (what the nesting scan prevents) would abort the whole run.
+
+#[path = "../../../tests/fuzz/mod.rs"]
+mod fuzz;
 
 mod common;
 
+use fuzz::Rng;
 use robot::{aba, crba, fk, gravity, Data, Model, RobotError};
+use std::cell::RefCell;
 use std::collections::BTreeMap;
-use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::time::{Duration, Instant};
 
 /// A small arm using most of what the loader reads: a fixed path from the base, revolute and
 /// continuous joints, a locked side branch, a fixed tool, visuals, a Gazebo tag, a mimic and a
@@ -131,24 +135,6 @@ const TOKENS: &[&str] = &[
     "<limit lower=\"1\" upper=\"-1\" effort=\"-1\" velocity=\"-1\"/>",
 ];
 
-/// SplitMix64: deterministic for a seed, no RNG crate needed.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `0..n` (`n > 0`).
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-}
-
 /// Numbers at the edges of the checks (and not numbers at all).
 const NUMBERS: &[&str] = &[
     "nan", "inf", "-inf", "1e308", "-1e308", "1e309", "1e-320", "-0", "0", "-1", "1e3", "1000.5",
@@ -221,7 +207,7 @@ fn mutate(doc: &mut Vec<u8>, rng: &mut Rng) {
         }
         13 if !doc.is_empty() => {
             let last = doc.len() - 1;
-            doc[at.min(last)] = rng.next() as u8;
+            doc[at.min(last)] = rng.next_u64() as u8;
         }
         14 => {
             let end = (at + 1 + rng.below(32)).min(doc.len());
@@ -274,83 +260,66 @@ fn exercise(xml: &str, base: &str, tip: &str) -> Result<(), RobotError> {
 
 /// The variant name of an error, for the tally.
 fn kind(e: &RobotError) -> String {
-    let debug = format!("{e:?}");
-    debug
+    format!("{e:?}")
         .split(|c: char| !c.is_alphanumeric())
         .next()
         .unwrap_or_default()
         .to_string()
 }
 
-fn env_or(name: &str, default: u64) -> u64 {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
+/// A mutated document and the chain asked of it.
+struct Case {
+    xml: String,
+    base: &'static str,
+    tip: &'static str,
 }
 
 #[test]
 fn mutated_urdfs_never_panic() {
-    let cases = env_or("FORESIGHT_FUZZ_CASES", 3_000);
-    let seed = env_or("FORESIGHT_FUZZ_SEED", 20_240_612);
     let sawyer = String::from_utf8(common::read_fixture("robots/sawyer.urdf")).unwrap();
-    let seeds: [(&str, &str, &str); 2] =
+    let seeds: [(&str, &'static str, &'static str); 2] =
         [(SMALL, "world", "tool"), (&sawyer, "base", "right_hand")];
     for (xml, base, tip) in seeds {
         exercise(xml, base, tip).expect("the seeds are valid");
     }
-    // A case that aborts the process (a stack overflow) cannot be reported; with this set,
-    // each case is written there first (base and tip on the first line), so the last one is kept.
-    let dump = std::env::var_os("FORESIGHT_FUZZ_DUMP");
-    let mut rng = Rng(seed);
-    let (mut loaded, mut panics) = (0u64, 0u64);
-    let mut errors: BTreeMap<String, u64> = BTreeMap::new();
-    let (mut slowest, mut slowest_case) = (Duration::ZERO, 0);
-    let started = Instant::now();
-    for case in 0..cases {
-        // Mostly the small arm; every 16th case the 16 kB Sawyer file.
-        let (xml, mut base, mut tip) = seeds[usize::from(case % 16 == 15)];
-        let mut doc = xml.as_bytes().to_vec();
-        for _ in 0..1 + rng.below(3) {
-            mutate(&mut doc, &mut rng);
-        }
-        if rng.below(8) == 0 {
-            base = NAMES[rng.below(NAMES.len())];
-            tip = NAMES[rng.below(NAMES.len())];
-        }
-        let text = String::from_utf8_lossy(&doc);
-        if let Some(path) = &dump {
-            std::fs::write(path, format!("{base} {tip}\n{text}")).unwrap();
-        }
-        let t = Instant::now();
-        let outcome = catch_unwind(AssertUnwindSafe(|| exercise(&text, base, tip)));
-        let took = t.elapsed();
-        if took > slowest {
-            (slowest, slowest_case) = (took, case);
-        }
-        match outcome {
-            Ok(Ok(())) => loaded += 1,
-            Ok(Err(e)) => {
+    let extra: Vec<&str> = TOKENS.iter().chain(NUMBERS).chain(NAMES).copied().collect();
+    let errors = RefCell::new(BTreeMap::<String, usize>::new());
+    let s = fuzz::run(
+        "urdf",
+        3_000,
+        &seeds[..],
+        |rng: &mut Rng, seeds: &[(&str, &'static str, &'static str)]| {
+            // Mostly the small arm; one case in 16 the 16 kB Sawyer file.
+            let (xml, mut base, mut tip) = seeds[usize::from(rng.below(16) == 0)];
+            let xml = if rng.chance(0.5) {
+                let mut doc = xml.as_bytes().to_vec();
+                for _ in 0..1 + rng.below(3) {
+                    mutate(&mut doc, rng);
+                }
+                String::from_utf8_lossy(&doc).into_owned()
+            } else {
+                fuzz::mutate_text(rng, xml, &extra, 4 * xml.len())
+            };
+            if rng.chance(0.125) {
+                base = *rng.pick(NAMES);
+                tip = *rng.pick(NAMES);
+            }
+            Case { xml, base, tip }
+        },
+        |case: &Case| match exercise(&case.xml, case.base, case.tip) {
+            Ok(()) => true,
+            Err(e) => {
                 assert!(!e.to_string().is_empty());
-                *errors.entry(kind(&e)).or_default() += 1;
+                *errors.borrow_mut().entry(kind(&e)).or_default() += 1;
+                false
             }
-            Err(_) => {
-                panics += 1;
-                eprintln!("case {case} (seed {seed}) panicked on:\n{text}");
-            }
-        }
-    }
-    let secs = started.elapsed().as_secs_f64();
-    eprintln!(
-        "fuzz_urdf: {cases} cases in {secs:.1} s ({:.0}/s), seed {seed}: {loaded} loaded, {} typed errors, {panics} panics; slowest case {slowest_case}: {:.1} ms",
-        cases as f64 / secs,
-        errors.values().sum::<u64>(),
-        slowest.as_secs_f64() * 1e3
+        },
     );
-    eprintln!("fuzz_urdf: errors by kind: {errors:?}");
-    assert_eq!(panics, 0);
-    // The mutations must reach both outcomes, or the campaign tests nothing.
-    assert!(loaded > cases / 20, "{loaded} of {cases} loaded");
+    let errors = errors.into_inner();
+    eprintln!("fuzz urdf: errors by kind: {errors:?}");
+    fuzz::assert_clean(&s);
+    // The mutations must reach both outcomes and many checks, or the campaign tests little.
+    assert!(s.accepted > s.cases / 20, "{s}");
     assert!(
         errors.len() >= 8,
         "only {} kinds of error: {errors:?}",

@@ -145,6 +145,15 @@ fn deeply_nested_xml_is_refused_before_parsing() {
     let xml = deep(limit - 1);
     let e = on_small_stack(move || Model::from_urdf_str(&xml, "base", "l1")).unwrap_err();
     assert!(matches!(e, RobotError::TooDeep { .. }), "{e}");
+    // Found by the fuzz test: RustyXML ends `<?xml …?` at the next `>`, so the elements after
+    // an unterminated declaration still nest.
+    let xml = format!(
+        r#"<?xml version="1.0"?{}{}"#,
+        "<a>".repeat(5_000),
+        "</a>".repeat(5_000)
+    );
+    let e = on_small_stack(move || Model::from_urdf_str(&xml, "base", "l1")).unwrap_err();
+    assert!(matches!(e, RobotError::TooDeep { .. }), "{e}");
 }
 
 #[test]

@@ -57,7 +57,10 @@ pub fn plan(profile: &Profile, minutes: f64, seed: u64) -> Result<Plan, SimError
     }
     let mut speeds: Vec<(f64, usize)> = Vec::new();
     for m in &motions {
-        match speeds.iter_mut().find(|(s, _)| (*s - m.speed).abs() < 1e-12) {
+        match speeds
+            .iter_mut()
+            .find(|(s, _)| (*s - m.speed).abs() < 1e-12)
+        {
             Some((_, c)) => *c += 1,
             None => speeds.push((m.speed, 1)),
         }

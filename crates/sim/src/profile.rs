@@ -281,13 +281,15 @@ impl Profile {
     /// The true rigid-body model of the arm (no payload).
     pub fn model(&self) -> Result<Model, SimError> {
         match &self.robot {
-            RobotRef::BuiltIn(name) => Model::built_in(name).ok_or_else(|| SimError::ProfileParse {
-                origin: self.name.clone(),
-                message: format!(
-                    "unknown robot `{name}` (built-in: baxter_left, sawyer_right; or give \
+            RobotRef::BuiltIn(name) => {
+                Model::built_in(name).ok_or_else(|| SimError::ProfileParse {
+                    origin: self.name.clone(),
+                    message: format!(
+                        "unknown robot `{name}` (built-in: baxter_left, sawyer_right; or give \
                      robot = {{ urdf = \"arm.urdf\", base = \"...\", tip = \"...\" }})"
-                ),
-            }),
+                    ),
+                })
+            }
             RobotRef::Urdf { urdf, base, tip } => {
                 let path = match &self.dir {
                     Some(d) if urdf.is_relative() => d.join(urdf),
@@ -338,7 +340,12 @@ impl Profile {
             ("actuator.motor_viscous", &a.motor_viscous, false, 1e4),
             ("actuator.motor_coulomb", &a.motor_coulomb, false, 1e4),
             ("actuator.effort", &a.effort, true, 1e5),
-            ("actuator.torque_bandwidth_hz", &a.torque_bandwidth_hz, true, 1e4),
+            (
+                "actuator.torque_bandwidth_hz",
+                &a.torque_bandwidth_hz,
+                true,
+                1e4,
+            ),
             ("link_friction.viscous", &lf.viscous, false, 1e4),
             ("link_friction.coulomb", &lf.coulomb, false, 1e4),
             ("controller.kp", &c.kp, false, 1e6),
@@ -346,7 +353,12 @@ impl Profile {
             ("controller.ki", &c.ki, false, 1e7),
             ("controller.integral_limit", &c.integral_limit, false, 1e5),
             ("internal_model.mass_scale", &im.mass_scale, true, 10.0),
-            ("internal_model.inertia_scale", &im.inertia_scale, true, 10.0),
+            (
+                "internal_model.inertia_scale",
+                &im.inertia_scale,
+                true,
+                10.0,
+            ),
         ];
         for (field, values, strictly_positive, max) in arrays {
             if values.len() != nq {
@@ -381,9 +393,19 @@ impl Profile {
         // (field, value, strictly positive, physical upper bound)
         let scalars = [
             ("link_friction.smoothing", lf.smoothing, true, 100.0),
-            ("gravity_spring.torque", self.gravity_spring.torque, false, 1e4),
+            (
+                "gravity_spring.torque",
+                self.gravity_spring.torque,
+                false,
+                1e4,
+            ),
             ("controller.latency_s", c.latency_s, false, 1.0),
-            ("internal_model.gravity_scale", im.gravity_scale, false, 10.0),
+            (
+                "internal_model.gravity_scale",
+                im.gravity_scale,
+                false,
+                10.0,
+            ),
             (
                 "internal_model.gravity_spring_scale",
                 im.gravity_spring_scale,
@@ -428,6 +450,26 @@ impl Profile {
                 self.gravity_spring.joint as f64,
                 "must be a joint index of the robot",
             ));
+        }
+        if let Some(w) = &self.motions.workspace {
+            for (field, v) in [
+                ("motions.workspace.z_min", w.z_min),
+                ("motions.workspace.z_max", w.z_max),
+                ("motions.workspace.front_x", w.front_x),
+                ("motions.workspace.side_y", w.side_y),
+                ("motions.workspace.x_min", w.x_min),
+            ] {
+                if !v.is_finite() || v.abs() > 1e3 {
+                    return Err(bad(field, v, "must be finite, within ±1000 m"));
+                }
+            }
+            if w.z_min >= w.z_max {
+                return Err(bad(
+                    "motions.workspace.z_min",
+                    w.z_min,
+                    "must be below motions.workspace.z_max",
+                ));
+            }
         }
         if self.payload.com.iter().any(|v| !v.is_finite()) {
             return Err(bad("payload.com", f64::NAN, "must be finite"));
@@ -542,7 +584,10 @@ mod tests {
             assert_ne!(text, BAXTER_TOML, "{key}");
             let err = Profile::from_toml_str(&text, "user.toml").unwrap_err();
             assert!(
-                matches!(err, SimError::ProfileValue { .. } | SimError::ProfileParse { .. }),
+                matches!(
+                    err,
+                    SimError::ProfileValue { .. } | SimError::ProfileParse { .. }
+                ),
                 "{value}: {err}"
             );
             assert!(err.to_string().contains("user.toml"), "{err}");

@@ -32,8 +32,17 @@ fn planned_motions_respect_the_limits_with_a_margin_for_many_seeds() {
         let model = profile.model().unwrap();
         for seed in 0..12 {
             let p = plan(&profile, 0.5, seed).unwrap();
-            assert!(p.summary.count >= 5, "{}: {} motions", profile.name, p.summary.count);
-            assert!((p.summary.total_s - 30.0).abs() < 10.0, "{}", p.summary.total_s);
+            assert!(
+                p.summary.count >= 5,
+                "{}: {} motions",
+                profile.name,
+                p.summary.count
+            );
+            assert!(
+                (p.summary.total_s - 30.0).abs() < 10.0,
+                "{}",
+                p.summary.total_s
+            );
             for m in &p.motions {
                 inside(&m.traj, model.limits(), sim::plan::LIMIT_MARGIN)
                     .unwrap_or_else(|e| panic!("{} seed {seed}: {e}", profile.name));

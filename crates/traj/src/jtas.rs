@@ -132,8 +132,8 @@ fn bezier_segments(p: &[f64]) -> Vec<[f64; 4]> {
 mod tests {
     use super::*;
     use crate::error::TrajError;
-    use crate::Trajectory;
     use crate::spline::{Boundary, CubicSpline};
+    use crate::Trajectory;
     use nalgebra::DMatrix;
 
     fn command(len: usize) -> Trajectory {

@@ -125,7 +125,12 @@ pub fn min_jerk_move(
 }
 
 /// Holding `q` (rad) at rest for `duration` s, sampled every `dt` s.
-pub fn hold(joints: Vec<String>, q: &[f64], duration: f64, dt: f64) -> Result<Trajectory, TrajError> {
+pub fn hold(
+    joints: Vec<String>,
+    q: &[f64],
+    duration: f64,
+    dt: f64,
+) -> Result<Trajectory, TrajError> {
     check_positive("hold dt", dt)?;
     check_finite("hold position", q)?;
     check_state_len(joints.len(), ["hold position"], [q])?;
@@ -157,7 +162,13 @@ pub fn concat(a: &Trajectory, b: &Trajectory) -> Result<Trajectory, TrajError> {
     }
     let (la, lb, n) = (a.len(), b.len(), a.dof());
     let join = |x: &DMatrix<f64>, y: &DMatrix<f64>| {
-        DMatrix::from_fn(la + lb - 1, n, |r, j| if r < la { x[(r, j)] } else { y[(r - la + 1, j)] })
+        DMatrix::from_fn(la + lb - 1, n, |r, j| {
+            if r < la {
+                x[(r, j)]
+            } else {
+                y[(r - la + 1, j)]
+            }
+        })
     };
     Ok(Trajectory {
         dt: a.dt,
@@ -196,7 +207,14 @@ mod tests {
         let c = quintic(0.3, -0.4, 1.1, 0.7, 0.05);
         let [p0, v0, a0] = eval(&c, 0.0);
         let [p1, v1, a1] = eval(&c, 0.05);
-        for (got, want) in [(p0, 0.3), (v0, -0.4), (a0, 0.0), (p1, 1.1), (v1, 0.7), (a1, 0.0)] {
+        for (got, want) in [
+            (p0, 0.3),
+            (v0, -0.4),
+            (a0, 0.0),
+            (p1, 1.1),
+            (v1, 0.7),
+            (a1, 0.0),
+        ] {
             assert!((got - want).abs() < 1e-9, "{got} vs {want}");
         }
     }

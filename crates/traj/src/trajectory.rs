@@ -128,7 +128,11 @@ impl Trajectory {
         }
         for (j, l) in limits.iter().enumerate() {
             let range = l.upper - l.lower;
-            let inset = if range.is_finite() { margin * range } else { 0.0 };
+            let inset = if range.is_finite() {
+                margin * range
+            } else {
+                0.0
+            };
             let (lower, upper) = (l.lower + inset, l.upper - inset);
             let vmax = (1.0 - margin) * l.velocity;
             for t in 0..self.len() {

@@ -83,7 +83,7 @@ pub fn log_every(bag: &Path, profile: &Profile, hz: u32) -> Result<usize, LogErr
     record::check_target(bag)?;
     record::ros::is_ros1_path(bag)?;
     let r = &profile.rates;
-    if hz == 0 || r.control_hz % hz != 0 || hz % r.record_hz != 0 {
+    if hz == 0 || !r.control_hz.is_multiple_of(hz) || !hz.is_multiple_of(r.record_hz) {
         let (control, record) = (r.control_hz, r.record_hz);
         return Err(LogError::Hz {
             hz,

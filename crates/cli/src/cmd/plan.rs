@@ -20,6 +20,13 @@ pub struct Args {
     /// Output folder: `motion_0000.csv`, … and `plan.json`.
     #[arg(long)]
     out: PathBuf,
+    /// Also write the motions as `JointTrajectory` messages into a ROS bag, for replay on the
+    /// arm: `.mcap` (ROS 2) or `.bag` (ROS 1), on the arm's command topic.
+    #[arg(long)]
+    bag: Option<PathBuf>,
+    /// Pause between motions in the bag (s).
+    #[arg(long, default_value_t = 1.0)]
+    pause: f64,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -30,6 +37,8 @@ pub enum PlanError {
     Record(#[from] RecordError),
     #[error("--minutes {0} must be positive and at most 600")]
     Minutes(f64),
+    #[error(transparent)]
+    Ros(#[from] record::ros::RosError),
 }
 
 pub fn run(args: &Args) -> Result<(), PlanError> {
@@ -39,6 +48,24 @@ pub fn run(args: &Args) -> Result<(), PlanError> {
     let profile = load_profile(&args.profile)?;
     let plan = sim::plan(&profile, args.minutes, args.seed)?;
     plan.save(&args.out)?;
+    if let Some(bag) = &args.bag {
+        let ros1 = record::ros::is_ros1_path(bag)?;
+        let topics = record::ros::LogTopics::for_robot(&plan.summary.robot, ros1);
+        let trajs: Vec<traj::Trajectory> = plan.motions.iter().map(|m| m.traj.clone()).collect();
+        record::ros::write_plan(
+            bag,
+            &topics,
+            &trajs,
+            record::ros::DEFAULT_START_NS,
+            args.pause,
+        )?;
+        println!(
+            "wrote {} JointTrajectory messages on {} to {}",
+            trajs.len(),
+            topics.commands,
+            bag.display()
+        );
+    }
     let s = &plan.summary;
     let speeds: Vec<String> = s
         .speeds

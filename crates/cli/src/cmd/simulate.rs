@@ -63,7 +63,13 @@ pub fn run(args: &Args) -> Result<(), SimulateError> {
         .map(traj::csv::read)
         .transpose()?
         .map(|c| c.traj);
-    let run = eval::simulate(&profile, &desired, commands.as_ref(), args.payload, args.seed)?;
+    let run = eval::simulate(
+        &profile,
+        &desired,
+        commands.as_ref(),
+        args.payload,
+        args.seed,
+    )?;
     if let Some(out) = &args.out {
         let r = &run.recording;
         record::write_atomic_with(out, |w| {

@@ -96,7 +96,14 @@ pub fn learn(
     for k in 0..opts.iterations {
         let s = seed ^ (k as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15);
         let run = sim
-            .run(Mode::PositionWId, desired, &command, speed, s, ExecuteOptions::default())
+            .run(
+                Mode::PositionWId,
+                desired,
+                &command,
+                speed,
+                s,
+                ExecuteOptions::default(),
+            )
             .map_err(|source| EvalError::Plant {
                 what: format!("ILC iteration {k}"),
                 source: Box::new(source),
@@ -118,9 +125,9 @@ pub fn learn(
             (opts.gain_vel, &desired.vel, &a.vel, &mut command.vel),
         ] {
             for j in 0..n {
-                for t in 0..t_len {
+                for (t, et) in e.iter_mut().enumerate() {
                     let r = (t + opts.lead).min(t_len - 1);
-                    e[t] = d[(r, j)] - m[(r, j)];
+                    *et = d[(r, j)] - m[(r, j)];
                 }
                 sg.apply(&e, &mut f)?;
                 for t in 1..t_len {

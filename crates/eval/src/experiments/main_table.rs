@@ -38,10 +38,8 @@ pub fn main_table(
     let mut out = BTreeMap::new();
     out.insert("baseline".to_string(), base.summary("baseline", None)?);
     let ilc = super::ilc::IlcOptions::default();
-    let mut runs: Vec<(&str, Control)> = vec![
-        ("position", Control::Position),
-        ("ilc", Control::Ilc(&ilc)),
-    ];
+    let mut runs: Vec<(&str, Control)> =
+        vec![("position", Control::Position), ("ilc", Control::Ilc(&ilc))];
     runs.extend(
         methods
             .learned()

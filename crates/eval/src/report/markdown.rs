@@ -318,6 +318,7 @@ pub(crate) fn render(r: &Results, has_examples: bool, has_pregrasp_trace: bool) 
     let _ = writeln!(out, "{SIGN_NOTE}\n");
     table_one(&mut out, r);
     table_two(&mut out, r);
+    super::gap::gap_table(&mut out, r);
     runtime_table(&mut out, r);
     ablation_table(&mut out, r);
     payload_table(&mut out, r);

@@ -4,6 +4,7 @@
 mod discussion;
 mod figures;
 mod format;
+mod gap;
 mod markdown;
 mod plot;
 

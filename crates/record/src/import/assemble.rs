@@ -103,7 +103,7 @@ fn from_motions(motions: &[Motion], arm: &Arm, skipped: &mut Vec<Skipped>) -> Ve
             start_ns: m.start_ns,
             stop_ns: motions.get(i + 1).map_or(i64::MAX, |n| n.start_ns),
             desired: Desired::Reference {
-                len: grid_len(m.end_ns - m.start_ns, arm.dt()).max(2),
+                len: grid_len(m.end_ns.saturating_sub(m.start_ns), arm.dt()).max(2),
                 target: m.target.clone(),
             },
         });

@@ -54,7 +54,7 @@ pub(crate) fn read(
                     topic: at.topic.clone(),
                     time_ns: command.start_ns,
                     field: if log_time { "log time" } else { "header.stamp" }.into(),
-                    back_ns: prev.start_ns - command.start_ns,
+                    back_ns: prev.start_ns.saturating_sub(command.start_ns),
                 });
             }
         }
@@ -103,7 +103,7 @@ fn command(
     let mut t_ns = Vec::with_capacity(m);
     let mut row = Vec::with_capacity(n);
     for (i, p) in traj.points.iter().enumerate() {
-        let t = p.time_from_start.as_nanos() - t0;
+        let t = p.time_from_start.as_nanos().saturating_sub(t0);
         if let Some(&last) = t_ns.last() {
             if t <= last {
                 let detail = format!(

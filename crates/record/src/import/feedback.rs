@@ -234,7 +234,7 @@ impl<'a> Feedback<'a> {
                         topic: self.at.topic.clone(),
                         time_ns: t,
                         field: self.time_field().into(),
-                        back_ns: last - t,
+                        back_ns: last.saturating_sub(t),
                     });
                 }
                 if t == last {

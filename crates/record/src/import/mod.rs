@@ -1,5 +1,5 @@
 //! Robot logs into datasets: [`import`] turns a ROS bag or a CSV file into a
-//! [`Dataset`](crate::Dataset) for one arm, with `profile = "real"`.
+//! [`Dataset`] for one arm, with `profile = "real"`.
 //!
 //! # Sources
 //! - **Commands plus feedback**: `trajectory_msgs/JointTrajectory` on a topic, or the ROS 1

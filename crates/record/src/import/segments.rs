@@ -41,7 +41,7 @@ pub(crate) fn motions(
     while feedback.next_into(&mut cur)? {
         if has_prev {
             let (r, p) = (reference(&cur), reference(&prev));
-            let dt_s = (cur.t_ns - prev.t_ns) as f64 * 1e-9;
+            let dt_s = cur.t_ns.saturating_sub(prev.t_ns) as f64 * 1e-9;
             let delta = |j: usize| (r[j] - p[j]).abs();
             if (0..r.len()).any(|j| delta(j) > HELD_RAD) {
                 let jump = (0..r.len()).any(|j| delta(j) > limits[j].velocity * dt_s);

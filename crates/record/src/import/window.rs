@@ -130,7 +130,7 @@ impl Window {
 
     /// Time of grid sample `k` (ns).
     fn grid_ns(&self, k: usize) -> i64 {
-        self.spec.start_ns + (k as f64 * self.dt * 1e9).round() as i64
+        (self.spec.start_ns).saturating_add((k as f64 * self.dt * 1e9).round() as i64)
     }
 
     /// Grid rows so far.
@@ -155,17 +155,17 @@ impl Window {
             }
             let (a, w) = match prev {
                 Some(p) if p.t_ns <= t => {
-                    if p.t_ns < t && cur.t_ns - p.t_ns > max_gap_ns {
+                    if p.t_ns < t && cur.t_ns.saturating_sub(p.t_ns) > max_gap_ns {
                         return Err(Gap {
                             time_ns: cur.t_ns,
-                            gap_ns: cur.t_ns - p.t_ns,
+                            gap_ns: cur.t_ns.saturating_sub(p.t_ns),
                         });
                     }
-                    let span = cur.t_ns - p.t_ns;
+                    let span = cur.t_ns.saturating_sub(p.t_ns);
                     let w = if span == 0 {
                         1.0
                     } else {
-                        (t - p.t_ns) as f64 / span as f64
+                        t.saturating_sub(p.t_ns) as f64 / span as f64
                     };
                     (p, w)
                 }

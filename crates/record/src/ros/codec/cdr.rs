@@ -1,4 +1,6 @@
 //! OMG CDR (XCDR1, "plain CDR") as used by ROS 2 rmw implementations and rosbag2.
+//! Hand-written (see [`super`]): the crates either allocate from untrusted lengths or align
+//! wrongly.
 //!
 //! Layout: a 4-byte encapsulation header (`00 01` little endian / `00 00` big endian,
 //! then 2 option bytes), then the fields. Each primitive is aligned to its own size

@@ -1,5 +1,12 @@
 //! Message body codecs: CDR (ROS 2) and ROS 1 serialization.
 //!
+//! Hand-written because no crate decodes these bodies correctly and safely: `cdr` 0.2.4 is
+//! correct but sizes and zeroes its buffer from an untrusted length before reading (one
+//! flipped byte: 2 GB, 7 s), `rosbags-rs` 0.3.4 aligns from the start of the buffer instead
+//! of after the encapsulation header (so `float64`s come out of the wrong bytes),
+//! `ros2_message` aligns `float64` to 4 and panics on `duration`, and no crate does ROS 1
+//! serialization. Measurements: BENCHMARKS.md, "ROS log crates".
+//!
 //! Both wire formats are driven through the same two traits, [`WireRead`] and
 //! [`WireWrite`], so each message layout is written once in [`decode`] / [`encode`].
 //! The readers never index out of bounds and check every length against the bytes

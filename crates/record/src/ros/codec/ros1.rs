@@ -1,4 +1,5 @@
-//! ROS 1 serialization: little endian, packed (no alignment), strings and
+//! ROS 1 serialization (hand-written: no crate implements it; see [`super`]): little endian,
+//! packed (no alignment), strings and
 //! sequences as a `u32` count then the bytes/elements (strings without NUL),
 //! `time` = `u32 secs, u32 nsecs`, `duration` = `i32 secs, i32 nsecs`,
 //! `Header` = `u32 seq, time stamp, string frame_id`. No trailing bytes allowed.

@@ -1,0 +1,68 @@
+//! The table of how much of the baseline → ILC gap each learned model closes: the ILC oracle
+//! bounds what feed-forward can achieve on these motions, so 100 % is the limit.
+
+use super::format::signed_pct;
+use crate::results::{MethodSummary, Results};
+use std::fmt::Write;
+
+/// The learned models, in table order.
+const LEARNED: [(&str, &str); 5] = [
+    ("fc", "FC"),
+    ("rnn", "RNN"),
+    ("dwh", "DWH"),
+    ("fin_dwh", "FIN-DWH"),
+    ("fin_dwh_unfrozen", "FIN-DWH (FIN unfrozen)"),
+];
+
+/// Share of the gap closed, 100 (baseline − model) / (baseline − ilc), or `None` without a gap.
+pub(crate) fn closed(baseline: f64, ilc: f64, model: f64) -> Option<f64> {
+    let gap = baseline - ilc;
+    (gap.abs() > 1e-12).then(|| 100.0 * (baseline - model) / gap)
+}
+
+fn metrics(m: &MethodSummary) -> [f64; 4] {
+    [m.pos.mean, m.vel.mean, m.eef_cm.mean, m.extra_s.mean]
+}
+
+/// Appends the gap table when the run has both a baseline and an ILC row.
+pub(crate) fn gap_table(out: &mut String, r: &Results) {
+    let (Some(b), Some(i)) = (r.methods.get("baseline"), r.methods.get("ilc")) else {
+        return;
+    };
+    let (b, i) = (metrics(b), metrics(i));
+    let _ = writeln!(
+        out,
+        "### How close to the limit: share of the baseline → ILC gap closed\n"
+    );
+    let _ = writeln!(
+        out,
+        "The ILC oracle learns each held-out motion by repeating it on the plant (up to 20 times, keeping the best command), so it is not deployable; it bounds what any feed-forward can do here. 100 % = as good as ILC, 0 % = no better than the baseline. Gap (baseline − ILC): position {:.4} rad, velocity {:.4} rad/s, EEF {:.3} cm, extra time {:.2} s.\n",
+        b[0] - i[0], b[1] - i[1], b[2] - i[2], b[3] - i[3]
+    );
+    let _ = writeln!(
+        out,
+        "| Method | joint position | joint velocity | end effector | extra time |"
+    );
+    let _ = writeln!(out, "|---|---|---|---|---|");
+    for (key, name) in LEARNED {
+        if let Some(m) = r.methods.get(key) {
+            let m = metrics(m);
+            let cells: Vec<String> = (0..4)
+                .map(|k| signed_pct(closed(b[k], i[k], m[k])).replace('+', ""))
+                .collect();
+            let _ = writeln!(out, "| {name} | {} |", cells.join(" | "));
+        }
+    }
+    let _ = writeln!(out);
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_share_of_the_gap() {
+        assert_eq!(super::closed(0.08, 0.02, 0.05), Some(50.0));
+        assert_eq!(super::closed(0.08, 0.02, 0.02), Some(100.0));
+        assert!(super::closed(0.08, 0.02, 0.09).unwrap() < 0.0);
+        assert_eq!(super::closed(0.05, 0.05, 0.04), None);
+    }
+}
