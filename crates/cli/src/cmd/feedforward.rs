@@ -92,6 +92,14 @@ pub fn run(args: &Args) -> Result<(), FeedforwardCmdError> {
     }
     record::check_target(&args.out)?;
     let model = ModelFile::load(&args.model)?;
+    let unstable = model.unstable_lti_pairs();
+    if unstable > 0 {
+        eprintln!(
+            "WARNING: {}: {unstable} LTI filter pair(s) have a pole on or outside the unit \
+             circle; the commands can grow along a long trajectory. Check the output, or retrain.",
+            args.model.display()
+        );
+    }
     let net = Net::new(&model)?;
     let desired = traj::csv::read(&args.input)?;
     let cmd = if args.raw {

@@ -76,6 +76,12 @@ pub enum TrainCmdError {
     Learn(#[from] LearnError),
     #[error("--{option} applies to fin-dwh only; --model is {model}")]
     NotFinDwh { option: &'static str, model: Arch },
+    #[error("{}: {source}", path.display())]
+    InData {
+        path: PathBuf,
+        #[source]
+        source: LearnError,
+    },
     #[error("--out {0} is the dataset given with --data")]
     OutIsInput(PathBuf),
 }
@@ -133,7 +139,19 @@ pub fn run(args: &Args) -> Result<(), TrainCmdError> {
         resume: args.resume,
     };
     let start = std::time::Instant::now();
-    let m = learn::train(args.model, &data, &cfg, fin.as_ref(), &args.out, &opts)?;
+    let m =
+        learn::train(args.model, &data, &cfg, fin.as_ref(), &args.out, &opts).map_err(
+            |e| match e {
+                // What is wrong with the data or the options is named with the dataset's file.
+                LearnError::Data(_) | LearnError::NonFinite { .. } | LearnError::Config(_) => {
+                    TrainCmdError::InData {
+                        path: args.data.clone(),
+                        source: e,
+                    }
+                }
+                e => TrainCmdError::Learn(e),
+            },
+        )?;
     bar.finish();
     let Some(info) = m.train.as_ref() else {
         unreachable!("learn::train records its provenance")
