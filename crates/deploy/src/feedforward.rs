@@ -136,22 +136,25 @@ pub fn commands_raw(
     check_desired(net, desired)?;
     let (t_len, n) = (desired.len(), desired.dof());
     let mut cmd = desired.clone();
-    net.reset(ws);
-    let mut win = vec![0.0; 6 * n];
-    let mut y = vec![0.0; 2 * n];
-    for t in 0..t_len.saturating_sub(1) {
-        window(&desired.pos, &desired.vel, &desired.acc, t, &mut win);
-        net.step(ws, &win, &mut y).map_err(|e| match e {
-            DeployError::NonFinite { what, col, .. } => DeployError::NonFinite {
-                what,
-                row: t + 1,
-                col,
-            },
-            e => e,
-        })?;
+    let rows = t_len.saturating_sub(1);
+    let mut windows = vec![0.0; rows * 6 * n];
+    for (t, w) in windows.chunks_exact_mut(6 * n).enumerate() {
+        window(&desired.pos, &desired.vel, &desired.acc, t, w);
+    }
+    let mut y = vec![0.0; rows * 2 * n];
+    // The batched run gives the same numbers as one step per window (tested in deploy).
+    net.run(ws, &windows, &mut y).map_err(|e| match e {
+        DeployError::NonFinite { what, row, col } => DeployError::NonFinite {
+            what,
+            row: row + 1,
+            col,
+        },
+        e => e,
+    })?;
+    for (t, out) in y.chunks_exact(2 * n).enumerate() {
         for j in 0..n {
-            cmd.pos[(t + 1, j)] = y[j];
-            cmd.vel[(t + 1, j)] = y[n + j];
+            cmd.pos[(t + 1, j)] = out[j];
+            cmd.vel[(t + 1, j)] = out[n + j];
         }
     }
     Ok(cmd)
