@@ -19,6 +19,7 @@ pub mod fsd;
 pub mod import;
 mod recording;
 pub mod ros;
+pub mod settle;
 pub mod tensors;
 
 pub use atomic::{check_target, remove_stale_temporaries, write_atomic, write_atomic_with};

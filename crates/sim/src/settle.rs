@@ -4,86 +4,14 @@
 //! from which every joint stays within `pos_tol` (rad) of the final desired position for at
 //! least `dwell_s` (s). The extra time is that sample's time minus the desired end time; it is
 //! 0 when the arm is already there at the end, and it is capped at `timeout_s` when the arm
-//! does not settle in time. The plant uses the same [`Settle`] tracker online to decide when to
-//! stop recording, and [`extra_time`] re-applies it to any recording (simulated or real), so
-//! calibration and evaluation measure exactly the same thing.
+//! does not settle in time. The criterion and its tracker live in `record::settle`, shared with
+//! the log importer; the plant uses the tracker online to decide when to stop recording, and
+//! [`extra_time`] re-applies it to any recording (simulated or real), so calibration and
+//! evaluation measure exactly the same thing.
 
 use crate::error::SimError;
-use serde::{Deserialize, Serialize};
+pub use record::settle::{Settle, SettleCriterion, Verdict};
 use traj::Trajectory;
-
-/// Parameters of the settle test.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SettleCriterion {
-    /// Largest per-joint distance from the final point that counts as arrived (rad).
-    pub pos_tol: f64,
-    /// How long the arm must stay inside the tolerance (s).
-    pub dwell_s: f64,
-    /// Extra time reported when the arm never settles (s); also where the plant stops.
-    pub timeout_s: f64,
-}
-
-/// Online settle tracker over samples taken `dt` apart, starting at the desired end.
-#[derive(Clone, Debug)]
-pub struct Settle {
-    dt: f64,
-    dwell: usize,
-    timeout: usize,
-    tol: f64,
-    pushed: usize,
-    run_start: Option<usize>,
-}
-
-/// What the tracker concluded after a sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Verdict {
-    /// Keep recording.
-    Pending,
-    /// Settled; the extra time (s) is given.
-    Settled(f64),
-    /// The timeout passed without settling; the extra time is capped at the timeout (s).
-    TimedOut(f64),
-}
-
-impl Settle {
-    /// A tracker for samples `dt` seconds apart (the recording period).
-    pub fn new(criterion: &SettleCriterion, dt: f64) -> Self {
-        Self {
-            dt,
-            dwell: (criterion.dwell_s / dt).round() as usize,
-            timeout: (criterion.timeout_s / dt).round() as usize,
-            tol: criterion.pos_tol,
-            pushed: 0,
-            run_start: None,
-        }
-    }
-
-    /// Feed the next sample: `pos` is the achieved position, `target` the final desired one.
-    /// The first sample pushed is the one at the desired end time.
-    pub fn push(&mut self, pos: &[f64], target: &[f64]) -> Verdict {
-        let k = self.pushed;
-        self.pushed += 1;
-        let inside = pos
-            .iter()
-            .zip(target)
-            .all(|(p, t)| (p - t).abs() <= self.tol);
-        match (inside, self.run_start) {
-            (true, None) => self.run_start = Some(k),
-            (false, _) => self.run_start = None,
-            (true, Some(_)) => {}
-        }
-        if let Some(start) = self.run_start {
-            if k - start >= self.dwell {
-                return Verdict::Settled(start as f64 * self.dt);
-            }
-        }
-        if k >= self.timeout + self.dwell {
-            return Verdict::TimedOut(self.timeout as f64 * self.dt);
-        }
-        Verdict::Pending
-    }
-}
 
 /// Extra time (s) of a recording: `achieved` runs on past the desired end, whose last sample
 /// is row `desired.len() - 1`; the target is the last desired position. A recording that ends
@@ -120,10 +48,7 @@ pub fn extra_time(
             Verdict::Settled(s) | Verdict::TimedOut(s) => return Ok(s),
         }
     }
-    Ok(match tracker.run_start {
-        Some(start) => start as f64 * tracker.dt,
-        None => criterion.timeout_s,
-    })
+    Ok(tracker.run_start_s().unwrap_or(criterion.timeout_s))
 }
 
 #[cfg(test)]
@@ -136,29 +61,6 @@ mod tests {
             dwell_s: 0.1,
             timeout_s: 1.0,
         }
-    }
-
-    #[test]
-    fn settles_at_the_start_of_the_first_long_enough_run() {
-        let mut s = Settle::new(&crit(), 0.05);
-        // out, in, out (a short visit), then in for good from sample 3 (t = 0.15 s).
-        let seq = [0.05, 0.0, 0.05, 0.005, 0.0, -0.009];
-        let verdicts: Vec<Verdict> = seq.iter().map(|&p| s.push(&[p], &[0.0])).collect();
-        assert_eq!(verdicts[4], Verdict::Pending);
-        match verdicts[5] {
-            Verdict::Settled(t) => assert!((t - 0.15).abs() < 1e-12, "{t}"),
-            v => panic!("expected Settled, got {v:?}"),
-        }
-    }
-
-    #[test]
-    fn already_settled_gives_zero_and_never_gives_timeout() {
-        let mut s = Settle::new(&crit(), 0.05);
-        let v: Vec<Verdict> = (0..3).map(|_| s.push(&[0.0, 1.0], &[0.0, 1.0])).collect();
-        assert_eq!(v[2], Verdict::Settled(0.0));
-        let mut s = Settle::new(&crit(), 0.05);
-        let last = (0..30).map(|_| s.push(&[0.5], &[0.0])).last().unwrap();
-        assert_eq!(last, Verdict::TimedOut(1.0));
     }
 
     #[test]

@@ -2,8 +2,9 @@
 //! a profile's robot, or with `--list`, what the log holds. Logs: a ROS 1 `.bag`, a ROS 2
 //! rosbag2 `.mcap`/`.db3` file or folder, or a `.csv` sample table (README, "Your own arm").
 
-use record::import::{self, Arm, ImportError, ImportOptions, SettleRule, Source};
+use record::import::{self, Arm, ImportError, ImportOptions, Source};
 use record::ros::{Executed, LogTopics};
+use record::settle::SettleCriterion;
 use record::{Dataset, RecordError};
 use sim::{Mode, Profile, SimError};
 use std::path::{Path, PathBuf};
@@ -110,7 +111,7 @@ pub fn write_log(bag: &Path, data: &Dataset, sensed: &[Trajectory]) -> Result<Lo
 }
 
 /// The arm and the settle rule of a profile.
-pub fn arm_of(profile: &Profile) -> Result<(Arm, SettleRule), SimError> {
+pub fn arm_of(profile: &Profile) -> Result<(Arm, SettleCriterion), SimError> {
     let model = profile.model()?;
     let arm = Arm {
         robot: model.name().to_string(),
@@ -118,13 +119,7 @@ pub fn arm_of(profile: &Profile) -> Result<(Arm, SettleRule), SimError> {
         limits: model.limits().to_vec(),
         record_hz: f64::from(profile.rates.record_hz),
     };
-    let s = &profile.settle;
-    let settle = SettleRule {
-        pos_tol: s.pos_tol,
-        dwell_s: s.dwell_s,
-        timeout_s: s.timeout_s,
-    };
-    Ok((arm, settle))
+    Ok((arm, profile.settle.clone()))
 }
 
 pub fn run(args: &Args) -> Result<(), ImportCmdError> {

@@ -24,9 +24,10 @@ use std::path::Path;
 use nalgebra::DMatrix;
 use traj::{spline_derivative_columns, Trajectory};
 
-use super::settle::Tracker;
+use super::settle::unfinished;
 use super::{Arm, ImportError, ImportOptions, ImportReport, Skipped, Source};
 use crate::recording::Recording;
+use crate::settle::Settle;
 
 const PARTS: [&str; 3] = ["desired", "command", "achieved"];
 const CHANNELS: [&str; 3] = ["pos", "vel", "acc"];
@@ -251,14 +252,14 @@ fn recording(g: &Rows, arm: &Arm, options: &ImportOptions) -> Result<Recording, 
     let command = part(1, g.desired_rows, len_d)?;
     let achieved = part(2, g.time.len(), len_a)?;
     let target: Vec<f64> = desired.pos.row(len_d - 1).iter().copied().collect();
-    let mut tracker = Tracker::new(&options.settle, dt);
+    let mut tracker = Settle::new(&options.settle, dt);
     let mut extra = None;
     let mut row = vec![0.0; n];
     for r in len_d - 1..len_a {
         row.iter_mut()
             .enumerate()
             .for_each(|(j, v)| *v = achieved.pos[(r, j)]);
-        extra = tracker.push(&row, &target);
+        extra = tracker.push(&row, &target).extra_s();
         if extra.is_some() {
             break;
         }
@@ -270,7 +271,7 @@ fn recording(g: &Rows, arm: &Arm, options: &ImportOptions) -> Result<Recording, 
         achieved,
         payload_kg: options.payload_kg,
         speed,
-        extra_s: extra.unwrap_or_else(|| tracker.unfinished()),
+        extra_s: extra.unwrap_or_else(|| unfinished(&tracker)),
     })
 }
 

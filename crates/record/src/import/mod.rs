@@ -27,7 +27,7 @@
 //!   derivative of the resampled position; θ̈a is the cubic-spline derivative of θ̇a
 //!   ([`traj::spline_derivative_columns`], as the simulator records it).
 //! - **Settling**: the achieved trajectory runs on past the desired end until the arm has
-//!   settled ([`SettleRule`], the simulator's criterion), the settle timeout passes, the next
+//!   settled ([`SettleCriterion`], the simulator's criterion), the settle timeout passes, the next
 //!   trajectory starts or the log ends. A trajectory that the next one cuts short before its
 //!   desired end, or that the feedback does not cover, is skipped and listed in the
 //!   [`ImportReport`].
@@ -54,10 +54,10 @@ mod select;
 mod settle;
 mod window;
 
+pub use crate::settle::SettleCriterion;
 pub use error::ImportError;
 pub use list::{list, TopicSummary};
 pub use select::Source;
-pub use settle::SettleRule;
 
 use std::path::Path;
 
@@ -106,7 +106,7 @@ pub struct ImportOptions {
     /// Longest allowed gap between two feedback messages inside a recording (s).
     pub max_gap_s: f64,
     /// When the arm counts as settled after the desired end.
-    pub settle: SettleRule,
+    pub settle: SettleCriterion,
     /// Inner controller mode the log was recorded in, stored in the dataset.
     pub mode: String,
 }
@@ -120,7 +120,7 @@ impl Default for ImportOptions {
             payload_kg: 0.0,
             log_time: false,
             max_gap_s: 0.1,
-            settle: SettleRule::default(),
+            settle: SettleCriterion::default(),
             mode: "position_w_id".into(),
         }
     }
@@ -221,5 +221,5 @@ fn check(arm: &Arm, options: &ImportOptions) -> Result<(), ImportError> {
             format!("is {}, must be ≥ 0", options.payload_kg),
         );
     }
-    options.settle.check()
+    settle::check(&options.settle)
 }

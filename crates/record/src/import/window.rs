@@ -6,8 +6,9 @@ use nalgebra::DMatrix;
 use traj::{spline_derivative_columns, TrajError, Trajectory};
 
 use super::feedback::Sample;
-use super::settle::{SettleRule, Tracker};
+use super::settle::unfinished;
 use crate::recording::Recording;
+use crate::settle::{Settle, SettleCriterion};
 
 /// Where the desired trajectory of a recording comes from.
 #[derive(Clone, Debug)]
@@ -103,11 +104,11 @@ pub(crate) struct Window {
     ref_pos: Rows,
     ref_vel: Rows,
     ref_acc: Rows,
-    tracker: Tracker,
+    tracker: Settle,
 }
 
 impl Window {
-    pub fn new(spec: Spec, n: usize, dt: f64, settle: &SettleRule) -> Self {
+    pub fn new(spec: Spec, n: usize, dt: f64, settle: &SettleCriterion) -> Self {
         let (desired_len, target) = match &spec.desired {
             Desired::Given(tr) => (tr.len(), tr.pos.row(tr.len() - 1).iter().copied().collect()),
             Desired::Reference { len, target } => (*len, target.clone()),
@@ -124,7 +125,7 @@ impl Window {
             ref_pos: Rows::new(),
             ref_vel: Rows::new(),
             ref_acc: Rows::new(),
-            tracker: Tracker::new(settle, dt),
+            tracker: Settle::new(settle, dt),
         }
     }
 
@@ -192,7 +193,7 @@ impl Window {
             self.k += 1;
             if self.k >= self.desired_len {
                 let row = &self.pos.data[(self.k - 1) * n..self.k * n];
-                if let Some(extra) = self.tracker.push(row, &self.target) {
+                if let Some(extra) = self.tracker.push(row, &self.target).extra_s() {
                     return Ok(Step::Done(extra));
                 }
             }
@@ -202,7 +203,7 @@ impl Window {
     /// The next trajectory started: complete if the desired part is, else skipped.
     fn cut_short(&self) -> Step {
         if self.rows() >= self.desired_len {
-            Step::Done(self.tracker.unfinished())
+            Step::Done(unfinished(&self.tracker))
         } else {
             Step::Skip(format!(
                 "the next trajectory starts at {} ns, {} of {} desired samples in",
@@ -216,7 +217,7 @@ impl Window {
     /// The feedback ended.
     pub fn end_of_log(&self) -> Step {
         if self.rows() >= self.desired_len {
-            Step::Done(self.tracker.unfinished())
+            Step::Done(unfinished(&self.tracker))
         } else {
             Step::Skip(format!(
                 "the feedback ends {} of {} desired samples in",
