@@ -44,10 +44,20 @@ pub enum CollectError {
     Sim(#[from] SimError),
     #[error(transparent)]
     Record(#[from] RecordError),
-    #[error("--mode `{0}` is not one of position, position_w_id, torque")]
-    Mode(String),
+    #[error(transparent)]
+    Mode(#[from] UnknownMode),
     #[error(transparent)]
     Log(#[from] super::import::LogError),
+}
+
+/// A `--mode` that names no inner controller.
+#[derive(Debug, thiserror::Error)]
+#[error("--mode `{0}` is not one of position, position_w_id, torque")]
+pub struct UnknownMode(String);
+
+/// `--mode`: the inner controller, by name.
+pub fn parse_mode(name: &str) -> Result<Mode, UnknownMode> {
+    Mode::from_name(name).ok_or_else(|| UnknownMode(name.to_string()))
 }
 
 /// `--profile`: a built-in name (`baxter`) or a profile TOML file; default `baxter`.
@@ -56,7 +66,7 @@ pub fn load_profile(spec: &Option<String>) -> Result<Profile, SimError> {
 }
 
 pub fn run(args: &Args) -> Result<(), CollectError> {
-    let mode = Mode::from_name(&args.mode).ok_or_else(|| CollectError::Mode(args.mode.clone()))?;
+    let mode = parse_mode(&args.mode)?;
     let profile = load_profile(&args.profile)?;
     let start = Instant::now();
     let bars = Bars::new();

@@ -6,7 +6,7 @@ use record::import::{self, Arm, ImportError, ImportOptions, Source};
 use record::ros::{Executed, LogTopics};
 use record::settle::SettleCriterion;
 use record::{Dataset, RecordError};
-use sim::{Mode, Profile, SimError};
+use sim::{Profile, SimError};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use traj::Trajectory;
@@ -58,8 +58,8 @@ pub enum ImportCmdError {
     Sim(#[from] SimError),
     #[error(transparent)]
     Record(#[from] RecordError),
-    #[error("--mode `{0}` is not one of position, position_w_id, torque")]
-    Mode(String),
+    #[error(transparent)]
+    Mode(#[from] super::collect::UnknownMode),
     #[error("{0} is required (unless --list)")]
     Missing(&'static str),
 }
@@ -131,8 +131,7 @@ pub fn run(args: &Args) -> Result<(), ImportCmdError> {
         .as_ref()
         .ok_or(ImportCmdError::Missing("--profile"))?;
     let out = args.out.as_ref().ok_or(ImportCmdError::Missing("--out"))?;
-    let mode =
-        Mode::from_name(&args.mode).ok_or_else(|| ImportCmdError::Mode(args.mode.clone()))?;
+    let mode = super::collect::parse_mode(&args.mode)?;
     let profile = Profile::resolve(profile)?;
     let (arm, settle) = arm_of(&profile)?;
     record::check_target(out)?;
@@ -205,6 +204,7 @@ fn list(args: &Args) -> Result<(), ImportCmdError> {
 mod tests {
     use super::*;
     use record::Recording;
+    use sim::Mode;
 
     fn args(log: &Path, out: &Path) -> Args {
         Args {
