@@ -26,14 +26,12 @@ fn baxter_urdf() -> PathBuf {
     fixture("robots/baxter.urdf")
 }
 
-/// Where the project's data folder sits beside the repository (`<repo root>/../shared`, which
-/// the fixtures were copied from), its copies must be the same; a bare clone checks nothing here.
+#[path = "../../../tests/shared/mod.rs"]
+mod shared;
+
+/// Where the project's data folder is present, its copies must equal the fixtures.
 #[test]
 fn fixtures_equal_the_data_folder_copies_when_present() {
-    let folder = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    if !folder.is_dir() {
-        return;
-    }
     for (rel, upstream) in [
         (
             "pinocchio/baxter_vectors.json",
@@ -41,14 +39,7 @@ fn fixtures_equal_the_data_folder_copies_when_present() {
         ),
         ("robots/baxter.urdf", "robots/baxter.urdf"),
     ] {
-        let path = folder.join(upstream);
-        let theirs =
-            std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
-        assert!(
-            std::fs::read(fixture(rel)).expect("fixture") == theirs,
-            "tests/fixtures/{rel} differs from {}",
-            path.display()
-        );
+        shared::matches_upstream_if_present(&fixture(rel), upstream);
     }
 }
 

@@ -20,22 +20,13 @@ fn vectors() -> Value {
     serde_json::from_str(&text).expect("valid json")
 }
 
-/// Where the project's data folder sits beside the repository (`<repo root>/../shared`, which
-/// the fixture was copied from), its copy must be the same; a bare clone checks nothing here.
+#[path = "../../../tests/shared/mod.rs"]
+mod shared;
+
+/// Where the project's data folder is present, its copy must equal the fixture.
 #[test]
 fn the_fixture_equals_the_data_folder_copy_when_present() {
-    let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    if !folder.is_dir() {
-        return;
-    }
-    let path = folder.join("dynonet/dwh_vectors.json");
-    let theirs =
-        std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
-    assert!(
-        std::fs::read(VECTORS).expect("fixture") == theirs,
-        "{VECTORS} differs from {}",
-        path.display()
-    );
+    shared::matches_upstream_if_present(std::path::Path::new(VECTORS), "dynonet/dwh_vectors.json");
 }
 
 fn arr(v: &Value) -> (Vec<usize>, Vec<f64>) {

@@ -17,20 +17,13 @@ pub fn f64s(case: &serde_json::Value, key: &str) -> Vec<f64> {
         .collect()
 }
 
-/// Where the project's data folder sits beside the repository (`<repo root>/../shared`, which
-/// the fixture was copied from), its copy must be the same; a bare clone checks nothing here.
+#[path = "../../../tests/shared/mod.rs"]
+mod shared;
+
+/// Where the project's data folder is present, its copy must equal the fixture.
 #[test]
 fn the_fixture_equals_the_data_folder_copy_when_present() {
-    let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    if !folder.is_dir() {
-        return;
-    }
-    let path = folder.join("testdata/signal_vectors.json");
-    let theirs = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
-    assert!(
-        theirs == VECTORS,
-        "tests/fixtures/scipy/signal_vectors.json differs from {}",
-        path.display()
-    );
+    let fixture = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/fixtures/scipy/signal_vectors.json");
+    shared::matches_upstream_if_present(&fixture, "testdata/signal_vectors.json");
 }

@@ -35,22 +35,12 @@ pub fn pinocchio_vectors(arm: &str) -> Value {
         .expect("vectors parse")
 }
 
-/// Where the project's data folder sits beside the repository (`<repo root>/../shared`, the
-/// source the fixtures were copied from), the file `upstream` in it must equal the fixture `rel`
-/// byte for byte. A bare clone has no such folder: then this checks nothing.
+#[path = "../../../../tests/shared/mod.rs"]
+mod shared;
+
+/// Where the project's data folder is present, its file `upstream` must equal the fixture `rel`.
 pub fn matches_upstream_if_present(rel: &str, upstream: &str) {
-    let folder = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    if !folder.is_dir() {
-        return;
-    }
-    let path = folder.join(upstream);
-    let theirs =
-        std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
-    assert!(
-        read_fixture(rel) == theirs,
-        "tests/fixtures/{rel} differs from {}: refresh the fixture (tests/fixtures/README.md)",
-        path.display()
-    );
+    shared::matches_upstream_if_present(&fixture(rel), upstream);
 }
 
 pub fn vec_of(v: &Value) -> Vec<f64> {
