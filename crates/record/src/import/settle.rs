@@ -28,3 +28,27 @@ pub(crate) fn check(rule: &SettleCriterion) -> Result<(), ImportError> {
 pub(crate) fn unfinished(tracker: &Settle) -> f64 {
     tracker.run_start_s().unwrap_or_else(|| tracker.timeout_s())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_unfinished_recording_ends_at_the_run_start_or_the_timeout() {
+        let rule = SettleCriterion {
+            pos_tol: 0.01,
+            dwell_s: 0.1,
+            timeout_s: 1.0,
+        };
+        let mut t = Settle::new(&rule, 0.05);
+        t.push(&[0.5], &[0.0]);
+        assert_eq!(unfinished(&t), 1.0, "never inside: the timeout");
+        t.push(&[0.0], &[0.0]);
+        assert!((unfinished(&t) - 0.05).abs() < 1e-12, "inside since 0.05 s");
+        let bad = SettleCriterion {
+            dwell_s: f64::NAN,
+            ..rule
+        };
+        assert!(check(&bad).is_err());
+    }
+}
