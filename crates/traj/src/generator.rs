@@ -188,6 +188,16 @@ impl<'m> Generator<'m> {
         &self.cfg
     }
 
+    /// The robot model.
+    pub fn model(&self) -> &'m Model {
+        self.model
+    }
+
+    /// Joint limits shrunk by the margin (rad): (lower, upper).
+    pub fn shrunk_limits(&self) -> (&[f64], &[f64]) {
+        (&self.lower, &self.upper)
+    }
+
     /// Draw one motion at maximum joint speed `speed` (rad/s).
     pub fn sample<R: Rng>(&mut self, rng: &mut R, speed: f64) -> Result<Sample, TrajError> {
         check_positive("speed", speed)?;
@@ -242,7 +252,7 @@ impl<'m> Generator<'m> {
     }
 
     /// Uniform in the shrunk limits, or in `centre ± half` intersected with them.
-    fn draw_around<R: Rng>(&self, rng: &mut R, centre: Option<&[f64]>, half: f64) -> Vec<f64> {
+    pub(crate) fn draw_around<R: Rng>(&self, rng: &mut R, centre: Option<&[f64]>, half: f64) -> Vec<f64> {
         (0..self.lower.len())
             .map(|j| {
                 let (mut lo, mut hi) = (self.lower[j], self.upper[j]);
@@ -260,14 +270,14 @@ impl<'m> Generator<'m> {
     }
 
     /// End-effector position (m, base frame) at `q`.
-    fn ee_position(&mut self, q: &[f64]) -> Result<[f64; 3], TrajError> {
+    pub(crate) fn ee_position(&mut self, q: &[f64]) -> Result<[f64; 3], TrajError> {
         robot::fk(self.model, &mut self.data, q).map_err(|e| TrajError::Robot(e.to_string()))?;
         let p = self.data.frame(self.model.ee_frame()).translation.vector;
         Ok([p.x, p.y, p.z])
     }
 
     /// End effector at `q` inside the workspace (always, without one).
-    fn pose_ok(&mut self, q: &[f64]) -> Result<bool, TrajError> {
+    pub(crate) fn pose_ok(&mut self, q: &[f64]) -> Result<bool, TrajError> {
         let Some(ws) = self.cfg.workspace else {
             return Ok(true);
         };

@@ -10,12 +10,15 @@
 //!   moves and holds as trajectory builders; [`server`]: the choice between them;
 //! - [`timing`]: C2 time parameterisation of a waypoint path to a maximum joint speed;
 //! - [`generator`]: functional pick-and-place motions over the front/side workspace;
+//! - [`kinds`]: other motion kinds (sines, long moves, holds, Cartesian lines, other speeds)
+//!   and their training mixes;
 //! - [`sets`]: seeded, order-independent training and evaluation sets that never overlap;
 //! - [`csv`]: the trajectory CSV format every command reads and writes.
 
 pub mod csv;
 mod error;
 pub mod generator;
+pub mod kinds;
 pub mod jtas;
 pub mod minjerk;
 pub mod piecewise;
@@ -35,7 +38,11 @@ pub use jtas::{Channels, Interpolator};
 pub use minjerk::{concat, hold, min_jerk_move, MinJerk};
 pub use savgol::{savgol, SavGol};
 pub use server::{Interpolation, Server};
-pub use sets::{eval_set, motion, training_set, training_speed, Domain, SPEEDS};
+pub use kinds::{Kind, KindGen, Mix, MixError};
+pub use sets::{
+    eval_set, kind_eval_set, kind_motion, mixed_training_set, motion, training_set,
+    training_speed, Domain, SPEEDS,
+};
 pub use spline::{spline_derivative, spline_derivative_columns, Boundary, CubicSpline};
 pub use timing::{parameterise, TimedPath, TimingConfig};
 pub use trajectory::Trajectory;

@@ -1,12 +1,15 @@
 //! Training and evaluation sets of generated motions, reproducible and provably disjoint.
 //!
 //! Motion `i` of a set is drawn from its own ChaCha8 stream: key = the user's seed, stream =
-//! `(domain << 48) | i`, where the domain is 1 for training and 2 for evaluation. So
+//! `(domain << 48) | i`, where the domain is 1 for functional training and 2 for functional
+//! evaluation motions, and `16 + 2 k` (training) and `17 + 2 k` (evaluation) for the other
+//! motion kinds, `k` = [`Kind::index`]. So
 //! - a motion depends only on (domain, seed, index, speed, config), never on the order in
 //!   which motions are generated: callers may generate them in parallel with [`motion`] and get
 //!   the same set for any thread count;
-//! - training and evaluation motions come from different random streams for every seed and
-//!   index, so no evaluation motion repeats a training one, even with equal user seeds.
+//! - training and evaluation motions, and motions of different kinds, come from different
+//!   random streams for every seed and index, so no evaluation motion repeats a training one,
+//!   even with equal user seeds.
 //!
 //! Training motions cycle through [`SPEEDS`] (motion `i` at [`training_speed`]`(i)`), so the three
 //! speeds have equal shares.
@@ -17,6 +20,7 @@ use robot::Model;
 
 use crate::error::{check_positive, TrajError};
 use crate::generator::{GenConfig, Generator, Sample};
+use crate::kinds::{Kind, KindGen, Mix};
 
 /// The maximum joint speeds of the training set (rad/s), in equal shares.
 pub const SPEEDS: [f64; 3] = [0.6, 0.8, 1.0];
@@ -24,15 +28,35 @@ pub const SPEEDS: [f64; 3] = [0.6, 0.8, 1.0];
 /// Which set a motion belongs to; each has its own family of random streams.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Domain {
+    /// Functional training motions.
     Train,
+    /// Functional evaluation motions.
     Eval,
+    /// Training motions of another kind ([`Domain::of`] gives [`Domain::Train`] for functional).
+    KindTrain(Kind),
+    /// Evaluation motions of another kind.
+    KindEval(Kind),
 }
 
 impl Domain {
-    fn id(self) -> u64 {
+    /// The stream family id (the bits above the motion index).
+    pub fn id(self) -> u64 {
         match self {
             Domain::Train => 1,
             Domain::Eval => 2,
+            Domain::KindTrain(k) => 16 + 2 * k.index(),
+            Domain::KindEval(k) => 17 + 2 * k.index(),
+        }
+    }
+
+    /// The training (`eval` false) or evaluation domain of `kind`: functional motions keep the
+    /// streams of [`Domain::Train`] and [`Domain::Eval`].
+    pub fn of(kind: Kind, eval: bool) -> Domain {
+        match (kind, eval) {
+            (Kind::Functional, false) => Domain::Train,
+            (Kind::Functional, true) => Domain::Eval,
+            (k, false) => Domain::KindTrain(k),
+            (k, true) => Domain::KindEval(k),
         }
     }
 }
@@ -95,6 +119,65 @@ pub fn training_set(
         out.push(s);
     }
     Ok(out)
+}
+
+/// Motion `index` of `kind` from its training (`eval` false) or evaluation streams for `seed`,
+/// made for maximum joint speed `speed` (rad/s; see [`Kind::speed`]).
+pub fn kind_motion(
+    gen: &mut KindGen<'_>,
+    kind: Kind,
+    eval: bool,
+    seed: u64,
+    index: u64,
+    speed: f64,
+) -> Result<Sample, TrajError> {
+    gen.sample(kind, &mut stream(Domain::of(kind, eval), seed, index)?, speed)
+}
+
+/// Training motions of the kinds of `mix`, each kind taking its share of at least `minutes` of
+/// robot time (a multiple of three motions per kind, the speed-driven kinds at [`SPEEDS`] in
+/// turn as in [`training_set`]), kinds one after another in [`Kind::ALL`] order. Functional
+/// motions only (the default mix) give exactly [`training_set`].
+pub fn mixed_training_set(
+    model: &Model,
+    cfg: &GenConfig,
+    mix: &Mix,
+    minutes: f64,
+    seed: u64,
+) -> Result<Vec<Sample>, TrajError> {
+    if mix.is_functional() {
+        return training_set(model, cfg, minutes, seed);
+    }
+    check_positive("minutes", minutes)?;
+    let mut gen = KindGen::new(model, cfg.clone())?;
+    let mut out = Vec::new();
+    for &(kind, share) in mix.shares() {
+        let (mut n, mut total) = (0u64, 0.0);
+        while total < share * minutes * 60.0 || n % SPEEDS.len() as u64 != 0 {
+            let s = kind_motion(&mut gen, kind, false, seed, n, training_speed(n))?;
+            total += s.traj.duration();
+            out.push(s);
+            n += 1;
+        }
+    }
+    Ok(out)
+}
+
+/// `n` evaluation motions of `kind` for maximum joint speed `speed` (rad/s; see
+/// [`Kind::speed`]). Functional ones are those of [`eval_set`] with the settings of
+/// [`crate::kinds::speed_config`].
+pub fn kind_eval_set(
+    model: &Model,
+    cfg: &GenConfig,
+    kind: Kind,
+    n: usize,
+    speed: f64,
+    seed: u64,
+) -> Result<Vec<Sample>, TrajError> {
+    let mut gen = KindGen::new(model, cfg.clone())?;
+    (0..n as u64)
+        .map(|i| kind_motion(&mut gen, kind, true, seed, i, speed))
+        .collect()
 }
 
 /// `n` evaluation motions at maximum joint speed `speed` (rad/s).
