@@ -11,7 +11,7 @@ use crate::profile::Profile;
 use rayon::prelude::*;
 use record::{Dataset, DatasetMeta, Recording, DATASET_VERSION};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use traj::Trajectory;
+use traj::{Mix, Trajectory};
 
 /// Something to execute: a desired trajectory and the maximum speed it was made for.
 pub trait Job: Sync {
@@ -98,7 +98,22 @@ pub fn dataset(
     progress: impl Fn(usize, usize) + Sync,
 ) -> Result<Dataset, SimError> {
     let run = (mode, payload_kg, seed);
-    Ok(dataset_with(profile, minutes, run, None, progress)?.0)
+    Ok(dataset_with(profile, minutes, &Mix::default(), run, None, progress)?.0)
+}
+
+/// [`dataset`] with the training motions of the kinds of `mix` in its shares of robot time
+/// ([`traj::mixed_training_set`]); the default mix gives exactly [`dataset`].
+pub fn mixed_dataset(
+    profile: &Profile,
+    mix: &Mix,
+    minutes: f64,
+    seed: u64,
+    mode: Mode,
+    payload_kg: f64,
+    progress: impl Fn(usize, usize) + Sync,
+) -> Result<Dataset, SimError> {
+    let run = (mode, payload_kg, seed);
+    Ok(dataset_with(profile, minutes, mix, run, None, progress)?.0)
 }
 
 /// [`dataset`], and for every recording the sensor trace a real arm's log would hold: the
@@ -123,7 +138,7 @@ pub fn dataset_with_sensor(
         });
     }
     let run = (mode, payload_kg, seed);
-    dataset_with(profile, minutes, run, Some(every), progress)
+    dataset_with(profile, minutes, &Mix::default(), run, Some(every), progress)
 }
 
 /// Every `every`-th row of `tr`.
@@ -138,16 +153,17 @@ fn thin(tr: &Trajectory, every: usize) -> Trajectory {
     }
 }
 
-/// The dataset, and with `every` the thinned sensor trace of each recording.
+/// The dataset of `mix`'s motions, and with `every` the thinned sensor trace of each recording.
 fn dataset_with(
     profile: &Profile,
     minutes: f64,
+    mix: &Mix,
     (mode, payload_kg, seed): (Mode, f64, u64),
     every: Option<usize>,
     progress: impl Fn(usize, usize) + Sync,
 ) -> Result<(Dataset, Vec<Trajectory>), SimError> {
     let model = profile.model()?;
-    let motions = traj::training_set(&model, &profile.gen_config(), minutes, seed)?;
+    let motions = traj::mixed_training_set(&model, &profile.gen_config(), mix, minutes, seed)?;
     let total = motions.len();
     let options = ExecuteOptions {
         full_rate: every.is_some(),

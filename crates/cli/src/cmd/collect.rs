@@ -1,5 +1,6 @@
-//! `foresight collect`: generate the functional training motions, execute them on the
-//! simulated arm and write a dataset file (`.fsd`, see the README's "Dataset format").
+//! `foresight collect`: generate the training motions (functional by default, or a mix of
+//! motion kinds with `--kinds`), execute them on the simulated arm and write a dataset file
+//! (`.fsd`, see the README's "Dataset format").
 //! Deterministic for a seed, whatever the number of threads.
 
 use crate::progress::Bars;
@@ -36,6 +37,10 @@ pub struct Args {
     /// rate (Baxter and Sawyer publish joint states at 100 Hz).
     #[arg(long, default_value_t = 100)]
     bag_hz: u32,
+    /// Motion kinds and their shares of robot time, e.g. `functional=0.6,sines=0.1,long=0.1,
+    /// holds=0.1,line=0.1` (kinds: functional, sines, long, holds, line, slow, fast).
+    #[arg(long, default_value = "functional=1")]
+    kinds: String,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -48,6 +53,10 @@ pub enum CollectError {
     Mode(#[from] UnknownMode),
     #[error(transparent)]
     Log(#[from] super::import::LogError),
+    #[error("--kinds: {0}")]
+    Kinds(#[from] traj::MixError),
+    #[error("--bag logs functional motions only; leave out --kinds `{0}` or --bag")]
+    BagWithKinds(String),
 }
 
 /// A `--mode` that names no inner controller.
@@ -67,6 +76,10 @@ pub fn load_profile(spec: &Option<String>) -> Result<Profile, SimError> {
 
 pub fn run(args: &Args) -> Result<(), CollectError> {
     let mode = parse_mode(&args.mode)?;
+    let mix: traj::Mix = args.kinds.parse()?;
+    if args.bag.is_some() && !mix.is_functional() {
+        return Err(CollectError::BagWithKinds(args.kinds.clone()));
+    }
     let profile = load_profile(&args.profile)?;
     let start = Instant::now();
     let bars = Bars::new();
@@ -82,7 +95,7 @@ pub fn run(args: &Args) -> Result<(), CollectError> {
     let (minutes, seed, payload) = (args.minutes, args.seed, args.payload);
     let (data, sensed) = match every {
         None => (
-            sim::dataset(&profile, minutes, seed, mode, payload, progress)?,
+            sim::mixed_dataset(&profile, &mix, minutes, seed, mode, payload, progress)?,
             vec![],
         ),
         Some(n) => sim::dataset_with_sensor(&profile, minutes, seed, mode, payload, n, progress)?,
