@@ -188,8 +188,7 @@ pub fn eval_motions(
     seed: u64,
 ) -> Result<Vec<Sample>, EvalError> {
     let model = profile.model()?;
-    let mut cfg = profile.gen_config();
-    cfg.max_duration = cfg.max_duration.max(cfg.max_duration * 0.5 / speed);
+    let cfg = traj::kinds::speed_config(&profile.gen_config(), speed);
     Ok(traj::eval_set(&model, &cfg, n, speed, seed)?)
 }
 

@@ -119,6 +119,27 @@ pub struct PregraspSummary {
     pub per_trial: Vec<PregraspTrial>,
 }
 
+/// One motion kind of the kinds suite: every method on the same held-out motions and noise.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct KindRow {
+    /// The kind's name (`traj::Kind::name`: functional, sines, long, holds, line, slow, fast).
+    pub kind: String,
+    /// Maximum joint speed the kind's motions were made for (rad/s).
+    pub speed: f64,
+    /// Keyed `baseline` and the learned methods' keys; improvements over this kind's baseline.
+    pub methods: BTreeMap<String, MethodSummary>,
+}
+
+/// The kinds suite: the baseline and the learned methods on held-out motions of every kind.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct KindsSummary {
+    /// Motions per kind.
+    pub n: usize,
+    /// Requested maximum joint speed (rad/s; the slow and fast kinds use their own).
+    pub speed: f64,
+    pub kinds: Vec<KindRow>,
+}
+
 /// How the numbers were produced, so a reader can rerun them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunInfo {
@@ -146,6 +167,9 @@ pub struct Results {
     pub payload: Vec<PayloadRow>,
     pub speed_sweep: Vec<SpeedRow>,
     pub pregrasp: Option<PregraspSummary>,
+    /// The motion-kinds suite, when it was run (absent from older files).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinds: Option<KindsSummary>,
 }
 
 /// Walks a value and reports the path of the first non-finite number.
@@ -260,6 +284,20 @@ impl Finite for PregraspSummary {
     }
 }
 
+impl Finite for KindsSummary {
+    fn check(&self, path: &str) -> Result<(), EvalError> {
+        self.speed.check(&format!("{path}.speed"))?;
+        for row in &self.kinds {
+            let at = format!("{path}.{}", row.kind);
+            row.speed.check(&format!("{at}.speed"))?;
+            for (name, m) in &row.methods {
+                m.check(&format!("{at}.{name}"))?;
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Results {
     /// Refuse any NaN or infinity, naming its field path (e.g. `methods.fc.pos.mean`).
     pub fn check_finite(&self) -> Result<(), EvalError> {
@@ -273,6 +311,7 @@ impl Results {
         for (i, r) in self.speed_sweep.iter().enumerate() {
             r.check(&format!("speed_sweep[{i}]"))?;
         }
-        self.pregrasp.check("pregrasp")
+        self.pregrasp.check("pregrasp")?;
+        self.kinds.check("kinds")
     }
 }

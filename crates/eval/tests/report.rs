@@ -121,6 +121,7 @@ fn synthetic() -> Results {
             fin_dwh_clearance_cm: st(0.5, 0.3),
             per_trial: vec![trial.clone(), trial],
         }),
+        kinds: None,
     }
 }
 
