@@ -34,8 +34,8 @@ pub use experiments::{
 pub use geometry::OrientedBox;
 pub use report::{write_report, REPORT_MD, RESULTS_JSON};
 pub use results::{
-    Improvement, KindRow, KindsSummary, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results, RunInfo,
-    SpeedRow,
+    Improvement, KindRow, KindsSummary, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial,
+    Results, RunInfo, SpeedRow,
 };
 pub use schedule::{train_all, Learned, Trained};
 pub use simulate::{simulate, Metrics, Simulated};

@@ -19,7 +19,12 @@ fn suite_covers_every_kind_and_its_functional_baseline_is_the_calibration_one() 
         seed: SEED,
         progress: &quiet,
     };
-    let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
     let one = pool(1)
         .install(|| kinds_suite(&setup, &Methods::default(), 2, 1.0))
         .unwrap();
@@ -35,7 +40,11 @@ fn suite_covers_every_kind_and_its_functional_baseline_is_the_calibration_one() 
         assert_eq!(k.methods.keys().collect::<Vec<_>>(), ["baseline"]);
         let b = &k.methods["baseline"];
         assert_eq!(b.n, 2);
-        assert!(b.pos.mean > 0.0 && b.improvement_pct.is_none(), "{}", k.kind);
+        assert!(
+            b.pos.mean > 0.0 && b.improvement_pct.is_none(),
+            "{}",
+            k.kind
+        );
     }
     // Independent path for the functional kind: the main table's motions through sim's
     // collection and the calibration figures.
@@ -87,7 +96,10 @@ fn mix_study_trains_on_each_mix_and_reports_fin_dwh_per_kind() {
         assert_eq!(row.trajectories, set.len());
         let pct = row.fin_dwh_pos_pct();
         assert_eq!(pct.len(), Kind::ALL.len());
-        assert!(pct.iter().all(|(_, p)| p.is_some_and(f64::is_finite)), "{pct:?}");
+        assert!(
+            pct.iter().all(|(_, p)| p.is_some_and(f64::is_finite)),
+            "{pct:?}"
+        );
         assert!(work.join("mix0_fin_dwh.safetensors").exists());
     }
     // Different training data, different models, different numbers.
@@ -122,15 +134,22 @@ fn old_results_files_load_without_kinds_and_new_ones_keep_them() {
     assert!(!old.contains("\"kinds\""));
     assert_eq!(serde_json::from_str::<Results>(&old).unwrap(), r);
     // Hand-set FIN-DWH rows for the verdicts: +50% and slower to settle on functional, +30%
-    // and faster on sines.
+    // and faster on sines, +45% on long where the baseline needs no extra time but FIN-DWH does
+    // (no improvement percentage, yet worse).
     let mut suite = suite;
-    for (row, (pos, extra)) in suite.kinds.iter_mut().zip([(50.0, -5.0), (30.0, 2.0)]) {
-        let mut m = row.methods["baseline"].clone();
+    let cases = [(50.0, 0.1), (30.0, -0.1), (45.0, 0.05)];
+    for (k, (row, (pos, extra))) in suite.kinds.iter_mut().zip(cases).enumerate() {
+        let base = row.methods.get_mut("baseline").unwrap();
+        if k == 2 {
+            base.extra_s.mean = 0.0;
+        }
+        let mut m = base.clone();
+        m.extra_s.mean = (m.extra_s.mean + extra).max(0.0);
         m.improvement_pct = Some(eval::Improvement {
             pos: Some(pos),
             vel: Some(0.0),
             eef_cm: Some(0.0),
-            extra_s: Some(extra),
+            extra_s: eval::improvement_pct(base.extra_s.mean, m.extra_s.mean),
         });
         row.methods.insert("fin_dwh".into(), m);
     }
@@ -144,14 +163,23 @@ fn old_results_files_load_without_kinds_and_new_ones_keep_them() {
     assert!(md.contains("### Motion kinds"));
     assert!(md.contains("- functional: FIN-DWH is +50% on joint position: at least 40% better than the baseline; **worse than the baseline on extra time: FIN-DWH**."), "{md}");
     assert!(md.contains("- sines: FIN-DWH is +30% on joint position: **less than 40% better** than the baseline; no method is worse than the baseline on extra time."));
-    for k in &Kind::ALL[2..] {
-        assert!(md.contains(&format!("- {}: FIN-DWH was not run; no method is worse", k.name())));
+    for k in &Kind::ALL[3..] {
+        assert!(md.contains(&format!(
+            "- {}: FIN-DWH was not run; no method is worse",
+            k.name()
+        )));
     }
+    assert!(md.contains("- long: FIN-DWH is +45% on joint position: at least 40% better than the baseline; **worse than the baseline on extra time: FIN-DWH**."));
     assert!(md.contains("| sines (0.8 rad/s) | FIN-DWH |"));
     assert!(md.contains("| slow (0.4 rad/s) | Baseline |"));
     // A NaN inside the suite is refused with its path.
     let mut bad = r.clone();
-    bad.kinds.as_mut().unwrap().kinds[2].methods.get_mut("baseline").unwrap().pos.mean = f64::NAN;
+    bad.kinds.as_mut().unwrap().kinds[2]
+        .methods
+        .get_mut("baseline")
+        .unwrap()
+        .pos
+        .mean = f64::NAN;
     let err = bad.check_finite().unwrap_err().to_string();
     assert!(err.contains("kinds.long.baseline.pos.mean"), "{err}");
     std::fs::remove_dir_all(&dir).ok();

@@ -138,7 +138,14 @@ pub fn dataset_with_sensor(
         });
     }
     let run = (mode, payload_kg, seed);
-    dataset_with(profile, minutes, &Mix::default(), run, Some(every), progress)
+    dataset_with(
+        profile,
+        minutes,
+        &Mix::default(),
+        run,
+        Some(every),
+        progress,
+    )
 }
 
 /// Every `every`-th row of `tr`.

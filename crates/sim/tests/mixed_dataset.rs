@@ -10,27 +10,34 @@ fn default_mix_is_the_functional_dataset_and_mixes_are_thread_independent() {
     let profile = Profile::baxter();
     let quiet = |_: usize, _: usize| {};
     let plain = sim::dataset(&profile, 0.3, 5, Mode::PositionWId, 0.0, quiet).unwrap();
-    let default =
-        sim::mixed_dataset(&profile, &Mix::default(), 0.3, 5, Mode::PositionWId, 0.0, quiet)
-            .unwrap();
+    let default = sim::mixed_dataset(
+        &profile,
+        &Mix::default(),
+        0.3,
+        5,
+        Mode::PositionWId,
+        0.0,
+        quiet,
+    )
+    .unwrap();
     assert_eq!(plain.to_bytes().unwrap(), default.to_bytes().unwrap());
 
-    let mix: Mix = "functional=0.4,sines=0.2,line=0.2,holds=0.2".parse().unwrap();
+    let mix: Mix = "functional=0.4,sines=0.2,line=0.2,holds=0.2"
+        .parse()
+        .unwrap();
     let run = |threads| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap()
             .install(|| {
-                sim::mixed_dataset(&profile, &mix, 0.5, 5, Mode::PositionWId, 0.0, quiet)
-                    .unwrap()
+                sim::mixed_dataset(&profile, &mix, 0.5, 5, Mode::PositionWId, 0.0, quiet).unwrap()
             })
     };
     let (one, three) = (run(1), run(3));
     assert_eq!(one.to_bytes().unwrap(), three.to_bytes().unwrap());
     let model = profile.model().unwrap();
-    let motions =
-        traj::mixed_training_set(&model, &profile.gen_config(), &mix, 0.5, 5).unwrap();
+    let motions = traj::mixed_training_set(&model, &profile.gen_config(), &mix, 0.5, 5).unwrap();
     assert_eq!(one.records.len(), motions.len());
     for (r, m) in one.records.iter().zip(&motions) {
         assert_eq!(r.desired, m.traj);

@@ -252,7 +252,12 @@ impl<'m> Generator<'m> {
     }
 
     /// Uniform in the shrunk limits, or in `centre ± half` intersected with them.
-    pub(crate) fn draw_around<R: Rng>(&self, rng: &mut R, centre: Option<&[f64]>, half: f64) -> Vec<f64> {
+    pub(crate) fn draw_around<R: Rng>(
+        &self,
+        rng: &mut R,
+        centre: Option<&[f64]>,
+        half: f64,
+    ) -> Vec<f64> {
         (0..self.lower.len())
             .map(|j| {
                 let (mut lo, mut hi) = (self.lower[j], self.upper[j]);

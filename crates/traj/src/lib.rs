@@ -18,8 +18,8 @@
 pub mod csv;
 mod error;
 pub mod generator;
-pub mod kinds;
 pub mod jtas;
+pub mod kinds;
 pub mod minjerk;
 pub mod piecewise;
 pub mod savgol;
@@ -35,13 +35,13 @@ mod testdata;
 pub use error::TrajError;
 pub use generator::{GenConfig, Generator, Sample, Workspace};
 pub use jtas::{Channels, Interpolator};
+pub use kinds::{Kind, KindGen, Mix, MixError};
 pub use minjerk::{concat, hold, min_jerk_move, MinJerk};
 pub use savgol::{savgol, SavGol};
 pub use server::{Interpolation, Server};
-pub use kinds::{Kind, KindGen, Mix, MixError};
 pub use sets::{
-    eval_set, kind_eval_set, kind_motion, mixed_training_set, motion, training_set,
-    training_speed, Domain, SPEEDS,
+    eval_set, kind_eval_set, kind_motion, mixed_training_set, motion, training_set, training_speed,
+    Domain, SPEEDS,
 };
 pub use spline::{spline_derivative, spline_derivative_columns, Boundary, CubicSpline};
 pub use timing::{parameterise, TimedPath, TimingConfig};

@@ -131,7 +131,11 @@ pub fn kind_motion(
     index: u64,
     speed: f64,
 ) -> Result<Sample, TrajError> {
-    gen.sample(kind, &mut stream(Domain::of(kind, eval), seed, index)?, speed)
+    gen.sample(
+        kind,
+        &mut stream(Domain::of(kind, eval), seed, index)?,
+        speed,
+    )
 }
 
 /// Training motions of the kinds of `mix`, each kind taking its share of at least `minutes` of

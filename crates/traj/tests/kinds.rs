@@ -76,7 +76,15 @@ fn check_bounds(model: &Model, s: &Sample, margin: f64, tag: &str) {
 }
 
 fn set(kind: Kind, n: usize, speed: f64, seed: u64) -> Vec<Sample> {
-    kind_eval_set(&Model::baxter_left(), &GenConfig::default(), kind, n, speed, seed).unwrap()
+    kind_eval_set(
+        &Model::baxter_left(),
+        &GenConfig::default(),
+        kind,
+        n,
+        speed,
+        seed,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -92,7 +100,10 @@ fn every_new_kind_meets_the_bounds() {
                 reached += usize::from(s.traj.vel.amax() > 0.5 * speed);
             }
             // The speed is used, not only respected (sines near a limit are scaled down).
-            assert!(reached >= 4, "{kind:?} at {speed}: {reached} of 8 reach half the speed");
+            assert!(
+                reached >= 4,
+                "{kind:?} at {speed}: {reached} of 8 reach half the speed"
+            );
         }
     }
 }
@@ -144,7 +155,10 @@ fn lines_keep_the_end_effector_on_the_segment() {
     for s in set(Kind::Line, 8, 1.0, 6) {
         let t = &s.traj;
         let row = |i: usize| t.pos.row(i).iter().copied().collect::<Vec<f64>>();
-        let (a, b) = (ee(&model, &mut data, &row(0)), ee(&model, &mut data, &row(t.len() - 1)));
+        let (a, b) = (
+            ee(&model, &mut data, &row(0)),
+            ee(&model, &mut data, &row(t.len() - 1)),
+        );
         let len = (b - a).norm();
         assert!((0.15 - 1e-6..=0.4 + 1e-6).contains(&len), "length {len} m");
         let u = (b - a) / len;
@@ -154,7 +168,10 @@ fn lines_keep_the_end_effector_on_the_segment() {
             let along = p.dot(&u);
             let off = (p - along * u).norm();
             assert!(off < 5e-4, "sample {i}: {off} m off the line");
-            assert!(along >= along_prev - 5e-4 && along <= len + 5e-4, "sample {i}: {along}");
+            assert!(
+                along >= along_prev - 5e-4 && along <= len + 5e-4,
+                "sample {i}: {along}"
+            );
             along_prev = along;
         }
     }
@@ -192,7 +209,11 @@ fn sines_are_smooth_rest_to_rest_oscillations() {
         assert!(t.vel.row(mid).amax() > 0.0);
         // The envelope's zero derivatives: the first steps barely move (≈ t³ growth).
         let (p0, p2) = (t.pos.row(0), t.pos.row(2));
-        assert!((p2 - p0).amax() < 0.01, "start moves by {}", (p2 - p0).amax());
+        assert!(
+            (p2 - p0).amax() < 0.01,
+            "start moves by {}",
+            (p2 - p0).amax()
+        );
         // Sign changes: the oscillation reverses at least once on some joint.
         let reversals = (0..t.dof())
             .map(|j| {
@@ -238,29 +259,54 @@ fn the_default_mix_is_the_training_set_and_mixes_share_the_time() {
     let model = Model::baxter_left();
     let cfg = GenConfig::default();
     let plain = training_set(&model, &cfg, 1.0, 3).unwrap();
-    assert_eq!(mixed_training_set(&model, &cfg, &Mix::default(), 1.0, 3).unwrap(), plain);
+    assert_eq!(
+        mixed_training_set(&model, &cfg, &Mix::default(), 1.0, 3).unwrap(),
+        plain
+    );
     let mix: Mix = "functional=0.5,holds=0.25,line=0.25".parse().unwrap();
     let mixed = mixed_training_set(&model, &cfg, &mix, 2.0, 3).unwrap();
     // Functional motions first: the training set's own motions.
-    let time = |f: &dyn Fn(&Sample) -> bool| -> f64 {
-        mixed.iter().filter(|s| f(s)).map(|s| s.traj.duration()).sum()
-    };
-    let functional = time(&|s: &Sample| s.via <= 2 && plain.iter().any(|p| p == s));
-    assert_eq!(mixed[..plain.len().min(3)], plain[..plain.len().min(3)]);
-    assert!(functional >= 60.0 && functional < 60.0 + 3.0 * 4.5, "{functional} s");
-    let total = time(&|_| true);
-    assert!((120.0..120.0 + 9.0 * 10.0).contains(&total), "total {total} s");
-    assert_eq!(mixed, mixed_training_set(&model, &cfg, &mix, 2.0, 3).unwrap());
+    // Half of 2 minutes is functional: exactly the 1-minute training set, first.
+    assert_eq!(mixed[..plain.len()], plain[..]);
+    // Then holds (1 or 2 holds each), then lines (none), each at least its 30 s, in multiples
+    // of three motions.
+    let rest = &mixed[plain.len()..];
+    let holds = rest.iter().take_while(|s| s.via > 0).count();
+    for (what, part) in [("holds", &rest[..holds]), ("line", &rest[holds..])] {
+        let secs: f64 = part.iter().map(|s| s.traj.duration()).sum();
+        assert!(
+            part.len() % 3 == 0 && secs >= 30.0,
+            "{what}: {} motions, {secs} s",
+            part.len()
+        );
+        // The set stops at the first multiple of three that has the time.
+        let last3: f64 = part[part.len() - 3..]
+            .iter()
+            .map(|s| s.traj.duration())
+            .sum();
+        assert!(secs - last3 < 30.0, "{what}: more motions than needed");
+    }
+    assert_eq!(
+        mixed,
+        mixed_training_set(&model, &cfg, &mix, 2.0, 3).unwrap()
+    );
 }
 
 #[test]
 fn mix_parser_names_the_bad_entry() {
     let err = |s: &str| s.parse::<Mix>().unwrap_err();
     assert_eq!(err(""), MixError::Empty);
-    assert_eq!(err("functional"), MixError::Malformed { entry: "functional".into() });
+    assert_eq!(
+        err("functional"),
+        MixError::Malformed {
+            entry: "functional".into()
+        }
+    );
     assert_eq!(
         err("functional=0.5,wiggles=0.5"),
-        MixError::UnknownKind { entry: "wiggles=0.5".into() }
+        MixError::UnknownKind {
+            entry: "wiggles=0.5".into()
+        }
     );
     for bad in ["sines=0", "sines=-0.2", "sines=1.5", "sines=nan", "sines=x"] {
         assert_eq!(
@@ -270,9 +316,13 @@ fn mix_parser_names_the_bad_entry() {
     }
     assert_eq!(
         err("sines=0.5,sines=0.5"),
-        MixError::Duplicate { entry: "sines=0.5".into() }
+        MixError::Duplicate {
+            entry: "sines=0.5".into()
+        }
     );
-    assert!(matches!(err("sines=0.5,line=0.4"), MixError::Sum { sum } if (sum - 0.9).abs() < 1e-12));
+    assert!(
+        matches!(err("sines=0.5,line=0.4"), MixError::Sum { sum } if (sum - 0.9).abs() < 1e-12)
+    );
     let m: Mix = " line = 0.25 ,functional=0.75".parse().unwrap();
     assert_eq!(m.shares(), [(Kind::Functional, 0.75), (Kind::Line, 0.25)]);
     assert!(!m.is_functional());

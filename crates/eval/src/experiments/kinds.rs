@@ -47,12 +47,13 @@ pub fn kinds_suite(
     let mut kinds = Vec::with_capacity(Kind::ALL.len());
     for kind in Kind::ALL {
         let name = kind.name();
-        let motions = traj::kind_eval_set(&model, &cfg, kind, n, speed, setup.seed).map_err(
-            |source| EvalError::Traj {
-                what: format!("{n} `{name}` evaluation motions at {speed} rad/s"),
-                source,
-            },
-        )?;
+        let motions =
+            traj::kind_eval_set(&model, &cfg, kind, n, speed, setup.seed).map_err(|source| {
+                EvalError::Traj {
+                    what: format!("{n} `{name}` evaluation motions at {speed} rad/s"),
+                    source,
+                }
+            })?;
         let run = |key: &str, control| {
             let stage = format!("kinds {name}: {key}");
             evaluate(setup, &sim, control, (key, &stage), &motions, 0, false)

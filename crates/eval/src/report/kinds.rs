@@ -20,7 +20,12 @@ const METHODS: [(&str, &str); 6] = [
 ];
 
 /// `mean±ci (+x%)`.
-fn cell(m: &MethodSummary, s: crate::Stat, dp: usize, pick: fn(&Improvement) -> Option<f64>) -> String {
+fn cell(
+    m: &MethodSummary,
+    s: crate::Stat,
+    dp: usize,
+    pick: fn(&Improvement) -> Option<f64>,
+) -> String {
     let imp = m.improvement_pct.as_ref().and_then(pick);
     format!("{} ({})", pm(s, dp), signed_pct(imp))
 }
@@ -33,7 +38,10 @@ pub(crate) fn kinds_section(out: &mut String, k: &KindsSummary) {
         "{} held-out motions per kind at {:.1} rad/s maximum joint speed (slow and fast: their own speed); every method on the same motions and noise as that kind's baseline.\n",
         k.n, k.speed
     );
-    let _ = writeln!(out, "| Kind | Method | Joint position, rad | Joint velocity, rad/s | EEF, cm | Extra time, s |");
+    let _ = writeln!(
+        out,
+        "| Kind | Method | Joint position, rad | Joint velocity, rad/s | EEF, cm | Extra time, s |"
+    );
     let _ = writeln!(out, "|---|---|---|---|---|---|");
     for row in &k.kinds {
         for (key, name) in METHODS {
@@ -61,20 +69,22 @@ pub(crate) fn kinds_section(out: &mut String, k: &KindsSummary) {
             Some(p) => format!("FIN-DWH is {} on joint position: **less than {FIN_DWH_TARGET_PCT:.0}% better** than the baseline", signed_pct(Some(p))),
             None => "FIN-DWH was not run".to_string(),
         };
-        let worse: Vec<&str> = METHODS
+        // By the means, so that a baseline with no extra time at all still counts.
+        let base_extra = row.methods.get("baseline").map(|b| b.extra_s.mean);
+        let worse: Vec<&str> = METHODS[1..]
             .iter()
             .filter(|(key, _)| {
-                (row.methods.get(*key))
-                    .and_then(|m| m.improvement_pct)
-                    .and_then(|i| i.extra_s)
-                    .is_some_and(|p| p < 0.0)
+                (row.methods.get(*key).zip(base_extra)).is_some_and(|(m, b)| m.extra_s.mean > b)
             })
             .map(|(_, name)| *name)
             .collect();
         let extra = if worse.is_empty() {
             "no method is worse than the baseline on extra time".to_string()
         } else {
-            format!("**worse than the baseline on extra time: {}**", worse.join(", "))
+            format!(
+                "**worse than the baseline on extra time: {}**",
+                worse.join(", ")
+            )
         };
         let _ = writeln!(out, "- {}: {target}; {extra}.", row.kind);
     }

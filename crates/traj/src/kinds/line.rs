@@ -134,7 +134,10 @@ fn solve_knots(
             Err(RobotError::IkNotConverged { .. }) => return Ok(None),
             Err(e) => return Err(TrajError::Robot(e.to_string())),
         };
-        if q.iter().zip(prev).any(|(a, b)| (a - b).abs() > MAX_KNOT_STEP) {
+        if q.iter()
+            .zip(prev)
+            .any(|(a, b)| (a - b).abs() > MAX_KNOT_STEP)
+        {
             return Ok(None);
         }
         knots.push(q);

@@ -22,7 +22,11 @@ pub(super) fn draw<R: Rng>(
     for (lo, hi) in lower.iter().zip(upper) {
         let h = rng.random_range(SHARE) * (hi - lo);
         let a = rng.random_range(*lo..hi - h);
-        let (a, b) = if rng.random_bool(0.5) { (a, a + h) } else { (a + h, a) };
+        let (a, b) = if rng.random_bool(0.5) {
+            (a, a + h)
+        } else {
+            (a + h, a)
+        };
         start.push(a);
         goal.push(b);
     }

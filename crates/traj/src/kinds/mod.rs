@@ -130,7 +130,12 @@ impl<'m> KindGen<'m> {
 
     /// Draw one motion of `kind` for the maximum joint speed `speed` (rad/s; the slow and fast
     /// kinds use their own, see [`Kind::speed`]).
-    pub fn sample<R: Rng>(&mut self, kind: Kind, rng: &mut R, speed: f64) -> Result<Sample, TrajError> {
+    pub fn sample<R: Rng>(
+        &mut self,
+        kind: Kind,
+        rng: &mut R,
+        speed: f64,
+    ) -> Result<Sample, TrajError> {
         check_positive("speed", speed)?;
         let speed = kind.speed(speed);
         match kind {

@@ -82,9 +82,7 @@ pub(super) fn draw<R: Rng>(
     let caps = caps(gen, speed);
     let col_max = |m: &nalgebra::DMatrix<f64>, j: usize| m.column(j).amax();
     let alpha = (0..dof)
-        .map(|j| {
-            (caps[j] / col_max(&x.vel, j)).min(cfg.timing.acc_max / col_max(&x.acc, j))
-        })
+        .map(|j| (caps[j] / col_max(&x.vel, j)).min(cfg.timing.acc_max / col_max(&x.acc, j)))
         .fold(f64::INFINITY, f64::min)
         * (1.0 - 1e-9);
     let mut traj = x;
