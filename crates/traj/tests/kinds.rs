@@ -249,6 +249,10 @@ fn kinds_are_deterministic_and_their_streams_disjoint() {
         .collect();
     assert_eq!((Domain::Train.id(), Domain::Eval.id()), (1, 2));
     assert_eq!(Domain::of(Kind::Functional, false), Domain::Train);
+    for (i, k) in Kind::ALL.iter().enumerate() {
+        assert_eq!(k.index(), i as u64);
+        assert_eq!(Kind::from_name(k.name()), Some(*k));
+    }
     ids.sort();
     ids.dedup();
     assert_eq!(ids.len(), 2 * Kind::ALL.len());

@@ -88,9 +88,9 @@ impl Kind {
         Kind::ALL.into_iter().find(|k| k.name() == name)
     }
 
-    /// Position in [`Kind::ALL`] (0 for functional).
+    /// Position in [`Kind::ALL`] (0 for functional): the declaration order.
     pub fn index(self) -> u64 {
-        Kind::ALL.iter().position(|&k| k == self).unwrap_or(0) as u64
+        self as u64
     }
 
     /// The maximum joint speed (rad/s) a motion of this kind is made for when `requested` is
