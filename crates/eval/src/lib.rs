@@ -35,8 +35,8 @@ pub use geometry::OrientedBox;
 pub use report::{write_report, REPORT_MD, RESULTS_JSON};
 pub use results::{
     Improvement, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results, RunInfo,
-    SpeedRow,
+    SeedSpread, SpeedRow,
 };
-pub use schedule::{train_all, Learned, Trained};
+pub use schedule::{train_all, Job, Learned, Trained};
 pub use simulate::{simulate, Metrics, Simulated};
 pub use stat::{improvement_pct, Stat};

@@ -59,6 +59,32 @@ pub fn vel_error(desired: &Trajectory, achieved: &Trajectory) -> Result<f64, Eva
     Ok(summed_abs_error(&desired.vel, &achieved.vel))
 }
 
+/// The velocity diagnostics only a simulator has, over the T desired points (rad/s, summed
+/// over joints): [true vs desired, measured vs true]. `true_vel` is the plant's noise-free link
+/// velocity at the recorded samples; the first is what the command really achieved, the second
+/// the sensor's own error (the floor under [`vel_error`], which compares the measured estimate
+/// with θ̇d as a real arm must).
+pub fn true_vel_errors(
+    desired: &Trajectory,
+    achieved: &Trajectory,
+    true_vel: &DMatrix<f64>,
+) -> Result<[f64; 2], EvalError> {
+    check(desired, achieved)?;
+    if true_vel.ncols() != desired.dof() || true_vel.nrows() < desired.len() {
+        return Err(EvalError::Metric {
+            what: "true velocity rows × joints (at least the desired ones)",
+            expected: desired.len() * desired.dof(),
+            got: true_vel.nrows() * true_vel.ncols(),
+        });
+    }
+    let rows = desired.len();
+    let measured = achieved.vel.rows(0, rows).into_owned();
+    Ok([
+        summed_abs_error(&desired.vel, true_vel),
+        summed_abs_error(&measured, true_vel),
+    ])
+}
+
 /// Mean over desired points of the end-effector position distance (cm).
 pub fn eef_error_cm(
     model: &Model,

@@ -41,12 +41,65 @@ pub struct MethodSummary {
     pub vel: Stat,
     pub eef_cm: Stat,
     pub extra_s: Stat,
+    /// Velocity error against the plant's true, noise-free velocity (rad/s): a simulator-only
+    /// diagnostic beside `vel`, which is against the measured estimate as on a real arm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vel_true: Option<Stat>,
+    /// The sensor's own velocity error, measured against true (rad/s): the floor the measured
+    /// `vel` cannot go below by much, whatever the command (simulator-only diagnostic).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vel_sensor: Option<Stat>,
     /// Wall time of the model's feed-forward per trajectory (s); `None` for the plain controllers.
     pub runtime_s: Option<Stat>,
     /// Command points clamped to the joint limits by the feed-forward, over all trajectories.
     pub clamped_points: Option<usize>,
     /// Improvement over the baseline; `None` for the baseline itself.
     pub improvement_pct: Option<Improvement>,
+    /// For a method trained with several seeds: each seed's means and their spread. The
+    /// statistics above are then over the per-trajectory mean across seeds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seeds: Option<SeedSpread>,
+}
+
+/// A learned method's results per training seed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SeedSpread {
+    /// The training seeds, primary first.
+    pub seeds: Vec<u64>,
+    /// Per seed: mean [pos (rad), vel (rad/s), eef (cm), extra (s)] over the trajectories.
+    pub means: Vec<[f64; 4]>,
+    /// Sample standard deviation of the seed means, per metric (0 with one seed).
+    pub sd: [f64; 4],
+}
+
+impl SeedSpread {
+    /// The spread of per-seed means `means` (one row per seed).
+    pub fn of(seeds: Vec<u64>, means: Vec<[f64; 4]>) -> SeedSpread {
+        let n = means.len() as f64;
+        let mut sd = [0.0; 4];
+        if means.len() > 1 {
+            for (k, s) in sd.iter_mut().enumerate() {
+                let mean = means.iter().map(|m| m[k]).sum::<f64>() / n;
+                let ss = means.iter().map(|m| (m[k] - mean).powi(2)).sum::<f64>();
+                *s = (ss / (n - 1.0)).sqrt();
+            }
+        }
+        SeedSpread { seeds, means, sd }
+    }
+
+    /// In how many seeds `self`'s metric `k` is below `other`'s, of the seeds both have.
+    pub fn below(&self, other: &SeedSpread, k: usize) -> (usize, usize) {
+        let pairs: Vec<(f64, f64)> = self
+            .seeds
+            .iter()
+            .zip(&self.means)
+            .filter_map(|(s, m)| {
+                let i = other.seeds.iter().position(|o| o == s)?;
+                Some((m[k], other.means[i][k]))
+            })
+            .collect();
+        (pairs.iter().filter(|(a, b)| a < b).count(), pairs.len())
+    }
 }
 
 impl MethodSummary {
@@ -134,6 +187,10 @@ pub struct RunInfo {
     /// recorded).
     #[serde(default)]
     pub joints: usize,
+    /// Training seeds of the learned models, primary first (the payload, speed, pre-grasp and
+    /// example experiments use the primary seed's models); empty in older files.
+    #[serde(default)]
+    pub training_seeds: Vec<u64>,
 }
 
 /// Every number of the evaluation.
@@ -209,9 +266,28 @@ impl Finite for MethodSummary {
             vel,
             eef_cm,
             extra_s,
+            vel_true,
+            vel_sensor,
             runtime_s,
-            improvement_pct
+            improvement_pct,
+            seeds
         )
+    }
+}
+
+impl Finite for SeedSpread {
+    fn check(&self, path: &str) -> Result<(), EvalError> {
+        let rows = self
+            .means
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (format!("means[{i}]"), m));
+        for (name, m) in rows.chain([("sd".to_string(), &self.sd)]) {
+            for (k, v) in m.iter().enumerate() {
+                v.check(&format!("{path}.{name}[{k}]"))?;
+            }
+        }
+        Ok(())
     }
 }
 

@@ -1,10 +1,11 @@
 //! The learned methods of the paper's tables and how `reproduce` trains them: the one list the
 //! training schedule, the evaluation and the report share.
 //!
-//! Training runs two models at a time (one per core of a 2-core machine), each on its own
-//! thread with candle single-threaded: FIN with FC, then DWH with RNN, then the two FIN-DWH
-//! variants, which both start from the trained FIN. Every model is deterministic for its seed,
-//! so the order of completion changes nothing.
+//! Every method is trained once per training seed (`reproduce`: three), on the same dataset.
+//! The trainings form a queue of [`Job`]s run by one worker thread per core, each with candle
+//! single-threaded; a FIN-DWH job waits for the FIN of its seed, which it freezes inside (or,
+//! for the ablation, starts from). The longest jobs are queued first, so the two cores stay
+//! busy. Every model is deterministic for its seed, so the order of completion changes nothing.
 
 use crate::experiments::Methods;
 use crate::EvalError;
@@ -12,7 +13,7 @@ use deploy::{Arch, ModelFile};
 use learn::{Epoch, RunOptions, TrainConfig};
 use record::Dataset;
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, Condvar, Mutex};
 
 /// A learned method of the tables.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -32,12 +33,21 @@ pub enum Learned {
 }
 
 impl Learned {
-    /// The training phases, two models at a time.
-    pub const PHASES: [[Learned; 2]; 3] = [
-        [Learned::Fin, Learned::Fc],
-        [Learned::Dwh, Learned::Rnn],
-        [Learned::FinDwh, Learned::FinDwhUnfrozen],
+    /// Every learned method, in the order its jobs are queued: the FIN first (FIN-DWH needs
+    /// it), then the longest trainings.
+    pub const ALL: [Learned; 6] = [
+        Learned::Fin,
+        Learned::FinDwhUnfrozen,
+        Learned::FinDwh,
+        Learned::Dwh,
+        Learned::Rnn,
+        Learned::Fc,
     ];
+
+    /// The method that must be trained first, with the same seed: the FIN of FIN-DWH.
+    pub fn needs(self) -> Option<Learned> {
+        matches!(self, Learned::FinDwh | Learned::FinDwhUnfrozen).then_some(Learned::Fin)
+    }
 
     /// Key in `results.json` and file stem of the trained model.
     pub fn key(self) -> &'static str {
@@ -72,75 +82,205 @@ impl Learned {
     }
 }
 
-/// Hears every epoch of every model: the method and learn's report.
-pub type OnEpoch = Arc<dyn Fn(Learned, &Epoch) + Send + Sync>;
-
-/// The models trained by [`train_all`].
-#[derive(Clone, Debug, Default)]
-pub struct Trained {
-    models: Vec<(Learned, ModelFile)>,
+/// One training: a method with its training seed (initialisation, split, shuffling).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Job {
+    pub method: Learned,
+    pub seed: u64,
 }
 
-impl Trained {
-    /// The model of `method`, when trained.
-    pub fn get(&self, method: Learned) -> Option<&ModelFile> {
-        self.models
-            .iter()
-            .find(|(m, _)| *m == method)
-            .map(|(_, f)| f)
-    }
-
-    /// The inverse models for the evaluation.
-    pub fn methods(&self) -> Methods<'_> {
-        Methods {
-            fc: self.get(Learned::Fc),
-            rnn: self.get(Learned::Rnn),
-            dwh: self.get(Learned::Dwh),
-            fin_dwh: self.get(Learned::FinDwh),
-            fin_dwh_unfrozen: self.get(Learned::FinDwhUnfrozen),
+impl Job {
+    /// The model file `<work>/<key>.safetensors` for the first training seed, and
+    /// `<key>.seed<seed>.safetensors` for the others.
+    pub fn file(self, work: &Path, first_seed: u64) -> std::path::PathBuf {
+        let key = self.method.key();
+        if self.seed == first_seed {
+            work.join(format!("{key}.safetensors"))
+        } else {
+            work.join(format!("{key}.seed{}.safetensors", self.seed))
         }
     }
 }
 
-/// Trains every learned method on `data` with `seed`, phase by phase, writing
-/// `<work>/<key>.safetensors`; `on_epoch` hears every epoch of every model (from the training
-/// threads).
+/// The training jobs for `seeds` (the first is the primary seed): every method for each seed,
+/// except the FIN-unfrozen ablation, which only the primary seed trains (it is one row of the
+/// ablation table, not a method of the comparison). Queued FINs first, then by method in
+/// [`Learned::ALL`] order, seeds in turn.
+pub fn jobs(seeds: &[u64]) -> Vec<Job> {
+    let mut out = Vec::new();
+    for method in Learned::ALL {
+        for (i, &seed) in seeds.iter().enumerate() {
+            if method != Learned::FinDwhUnfrozen || i == 0 {
+                out.push(Job { method, seed });
+            }
+        }
+    }
+    out
+}
+
+/// Hears every epoch of every model: the job and learn's report.
+pub type OnEpoch = Arc<dyn Fn(Job, &Epoch) + Send + Sync>;
+
+/// The models trained by [`train_all`].
+#[derive(Clone, Debug, Default)]
+pub struct Trained {
+    /// The training seeds, primary first.
+    pub seeds: Vec<u64>,
+    models: Vec<(Job, ModelFile)>,
+}
+
+impl Trained {
+    /// The model of `method` trained with `seed`, when trained.
+    pub fn get(&self, method: Learned, seed: u64) -> Option<&ModelFile> {
+        self.models
+            .iter()
+            .find(|(j, _)| j.method == method && j.seed == seed)
+            .map(|(_, f)| f)
+    }
+
+    /// The inverse models of one training seed, for the evaluation.
+    pub fn methods(&self, seed: u64) -> Methods<'_> {
+        Methods {
+            fc: self.get(Learned::Fc, seed),
+            rnn: self.get(Learned::Rnn, seed),
+            dwh: self.get(Learned::Dwh, seed),
+            fin_dwh: self.get(Learned::FinDwh, seed),
+            fin_dwh_unfrozen: self.get(Learned::FinDwhUnfrozen, seed),
+        }
+    }
+
+    /// The inverse models of every training seed, primary first.
+    pub fn per_seed(&self) -> Vec<(u64, Methods<'_>)> {
+        self.seeds.iter().map(|&s| (s, self.methods(s))).collect()
+    }
+}
+
+/// The queue the workers share.
+struct Queue {
+    pending: Vec<Job>,
+    done: Vec<(Job, ModelFile)>,
+    failed: Option<EvalError>,
+}
+
+/// Trains every job of [`jobs`]`(seeds)` on `data`, one worker per core, writing each model
+/// where [`Job::file`] says; `on_epoch` hears every epoch of every model (from the workers).
 pub fn train_all(
     data: &Dataset,
-    seed: u64,
+    seeds: &[u64],
     work: &Path,
     on_epoch: OnEpoch,
 ) -> Result<Trained, EvalError> {
-    let mut done = Trained::default();
-    for phase in Learned::PHASES {
-        let fin = done.get(Learned::Fin).cloned();
-        let trained = std::thread::scope(|s| {
-            let handles: Vec<_> = phase
-                .iter()
-                .map(|&m| {
-                    let fin = fin.clone();
-                    let on_epoch = on_epoch.clone();
-                    s.spawn(move || {
-                        let out = work.join(format!("{}.safetensors", m.key()));
-                        let opts = RunOptions {
-                            progress: Some(Arc::new(move |e: &Epoch| on_epoch(m, e))),
-                            resume: false,
-                        };
-                        learn::train(m.arch(), data, &m.config(seed), fin.as_ref(), &out, &opts)
-                            .map(|f| (m, f))
-                            .map_err(|source| EvalError::Learn {
-                                method: m.key().into(),
-                                source: Box::new(source),
-                            })
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
-                .collect::<Result<Vec<_>, _>>()
-        })?;
-        done.models.extend(trained);
+    let Some(&first) = seeds.first() else {
+        return Err(EvalError::InvalidOption {
+            what: "training seeds",
+            value: "none (at least one)".into(),
+        });
+    };
+    if let Some(i) = (1..seeds.len()).find(|&i| seeds[..i].contains(&seeds[i])) {
+        return Err(EvalError::InvalidOption {
+            what: "training seeds",
+            value: format!("{} given twice", seeds[i]),
+        });
     }
-    Ok(done)
+    let pending = jobs(seeds);
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(pending.len());
+    let queue = Mutex::new(Queue {
+        pending,
+        done: Vec::new(),
+        failed: None,
+    });
+    let ready = Condvar::new();
+    std::thread::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|| worker(data, first, work, &on_epoch, &queue, &ready));
+        }
+    });
+    let q = queue.into_inner().unwrap_or_else(|p| p.into_inner());
+    if let Some(e) = q.failed {
+        return Err(e);
+    }
+    Ok(Trained {
+        seeds: seeds.to_vec(),
+        models: q.done,
+    })
+}
+
+/// One worker: takes the first pending job whose FIN is trained, trains it, and repeats until
+/// the queue is empty or a job failed.
+fn worker(
+    data: &Dataset,
+    first: u64,
+    work: &Path,
+    on_epoch: &OnEpoch,
+    queue: &Mutex<Queue>,
+    ready: &Condvar,
+) {
+    let lock = || queue.lock().unwrap_or_else(|p| p.into_inner());
+    // A panicking training must not leave the other workers waiting for its FIN forever.
+    struct Wake<'a>(&'a Mutex<Queue>, &'a Condvar);
+    impl Drop for Wake<'_> {
+        fn drop(&mut self) {
+            if std::thread::panicking() {
+                let mut q = self.0.lock().unwrap_or_else(|p| p.into_inner());
+                q.pending.clear();
+                self.1.notify_all();
+            }
+        }
+    }
+    let _wake = Wake(queue, ready);
+    loop {
+        let (job, fin) = {
+            let mut q = lock();
+            loop {
+                if q.failed.is_some() || q.pending.is_empty() {
+                    return;
+                }
+                let fin_of = |j: &Job, done: &[(Job, ModelFile)]| match j.method.needs() {
+                    None => Some(None),
+                    Some(m) => done
+                        .iter()
+                        .find(|(d, _)| d.method == m && d.seed == j.seed)
+                        .map(|(_, f)| Some(f.clone())),
+                };
+                let next = q
+                    .pending
+                    .iter()
+                    .enumerate()
+                    .find_map(|(i, j)| fin_of(j, &q.done).map(|f| (i, f)));
+                match next {
+                    Some((i, fin)) => break (q.pending.remove(i), fin),
+                    None => q = ready.wait(q).unwrap_or_else(|p| p.into_inner()),
+                }
+            }
+        };
+        let m = job.method;
+        let on_epoch = on_epoch.clone();
+        let opts = RunOptions {
+            progress: Some(Arc::new(move |e: &Epoch| on_epoch(job, e))),
+            resume: false,
+        };
+        let out = job.file(work, first);
+        let result = learn::train(
+            m.arch(),
+            data,
+            &m.config(job.seed),
+            fin.as_ref(),
+            &out,
+            &opts,
+        )
+        .map_err(|source| EvalError::Learn {
+            method: m.key().into(),
+            source: Box::new(source),
+        });
+        let mut q = lock();
+        match result {
+            Ok(f) => q.done.push((job, f)),
+            Err(e) => {
+                q.failed.get_or_insert(e);
+            }
+        }
+        ready.notify_all();
+    }
 }

@@ -26,10 +26,10 @@ fn baseline_matches_the_calibration_protocol_and_threads_do_not_matter() {
             .unwrap()
     };
     let one = pool(1)
-        .install(|| main_table(&setup, &Methods::default(), &motions))
+        .install(|| main_table(&setup, &[(SEED, Methods::default())], &motions))
         .unwrap();
     let three = pool(3)
-        .install(|| main_table(&setup, &Methods::default(), &motions))
+        .install(|| main_table(&setup, &[(SEED, Methods::default())], &motions))
         .unwrap();
     assert_eq!(one, three, "results depend on the thread count");
     assert_eq!(
@@ -147,7 +147,7 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
         fc: Some(&model),
         ..Methods::default()
     };
-    let table = main_table(&setup, &methods, &motions).unwrap();
+    let table = main_table(&setup, &[(SEED, methods)], &motions).unwrap();
     let fc = &table["fc"];
     assert_eq!(fc.runtime_s.map(|r| r.mean > 0.0), Some(true));
 
@@ -218,6 +218,71 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
         "{base} vs {}",
         fc.pos.mean
     );
+}
+
+#[test]
+fn a_method_trained_with_several_seeds_is_averaged_per_trajectory_with_its_spread() {
+    let profile = Profile::baxter();
+    let setup = Setup {
+        profile: &profile,
+        seed: SEED,
+        progress: &quiet,
+    };
+    let motions = eval::calibrate::eval_motions(&profile, 3, 1.0, SEED).unwrap();
+    let identity = identity_fc(motions[0].traj.joints.clone(), motions[0].traj.dt);
+    // A second "seed" that commands 3 mrad above the desired positions while moving.
+    let mut offset = identity.clone();
+    offset.norm.out_mean[..7]
+        .iter_mut()
+        .for_each(|m| *m = 0.003);
+    let one = |m: &deploy::ModelFile| {
+        let methods = Methods {
+            fc: Some(m),
+            ..Methods::default()
+        };
+        main_table(&setup, &[(SEED, methods)], &motions).unwrap()["fc"].clone()
+    };
+    let (a, b) = (one(&identity), one(&offset));
+    assert_ne!(a.pos.mean, b.pos.mean);
+    let both = main_table(
+        &setup,
+        &[
+            (
+                SEED,
+                Methods {
+                    fc: Some(&identity),
+                    ..Methods::default()
+                },
+            ),
+            (
+                SEED + 1,
+                Methods {
+                    fc: Some(&offset),
+                    ..Methods::default()
+                },
+            ),
+        ],
+        &motions,
+    )
+    .unwrap()["fc"]
+        .clone();
+    // The mean over trajectories of the per-trajectory seed mean is the mean of the seed means.
+    let (am, bm) = (a.metrics(), b.metrics());
+    for (k, s) in both.metrics().iter().enumerate() {
+        let expect = 0.5 * (am[k].mean + bm[k].mean);
+        assert!(
+            (s.mean - expect).abs() <= 1e-12 * expect.abs().max(1.0),
+            "metric {k}"
+        );
+    }
+    let spread = both.seeds.unwrap();
+    assert_eq!(spread.seeds, [SEED, SEED + 1]);
+    assert_eq!(spread.means[0][0], a.pos.mean);
+    assert_eq!(spread.means[1][0], b.pos.mean);
+    // Sample s.d. of two values: |a − b| / √2.
+    let sd = (a.pos.mean - b.pos.mean).abs() / 2f64.sqrt();
+    assert!((spread.sd[0] - sd).abs() <= 1e-12 * sd);
+    assert_eq!(spread.below(&spread, 0), (0, 2));
 }
 
 #[test]
@@ -296,7 +361,7 @@ fn the_quick_protocol_runs_end_to_end_and_writes_a_report() {
         fin_dwh_unfrozen: Some(&model),
     };
     let scale = Scale::quick();
-    let (results, examples) = eval::run_all(&setup, &methods, &scale).unwrap();
+    let (results, examples) = eval::run_all(&setup, &[(SEED, methods)], &scale).unwrap();
     let keys: Vec<&str> = results.methods.keys().map(|k| k.as_str()).collect();
     assert_eq!(
         keys,
@@ -317,7 +382,32 @@ fn the_quick_protocol_runs_end_to_end_and_writes_a_report() {
     assert!(results.methods["ilc"].runtime_s.is_none());
     assert!(results.methods.values().all(|m| m.n == scale.n_main));
     assert_eq!(results.payload.len(), 2 * scale.payloads.len());
-    assert_eq!(results.speed_sweep.len(), 2 * scale.sweep_speeds.len());
+    assert_eq!(results.speed_sweep.len(), 3 * scale.sweep_speeds.len());
+    // At every speed the ILC oracle's row is there and beats the baseline on position.
+    for &speed in &scale.sweep_speeds {
+        let row = |m: &str| {
+            results
+                .speed_sweep
+                .iter()
+                .find(|r| r.speed == speed && r.method == m)
+                .unwrap()
+                .pos
+                .mean
+        };
+        assert!(row("ilc") < row("baseline"), "speed {speed}");
+    }
+    // The true-velocity diagnostic obeys the triangle inequality per point, so in the mean:
+    // |measured error − true error| ≤ the sensor's own error.
+    for (key, m) in &results.methods {
+        let (t, s) = (m.vel_true.unwrap().mean, m.vel_sensor.unwrap().mean);
+        assert!(s > 0.0, "{key}: a noisy sensor has an error of its own");
+        assert!(
+            (m.vel.mean - t).abs() <= s + 1e-12,
+            "{key}: {} {t} {s}",
+            m.vel.mean
+        );
+    }
+    assert_eq!(results.run.training_seeds, [SEED]);
     assert_eq!(
         results.pregrasp.as_ref().map(|p| p.trials),
         Some(scale.n_pregrasp)

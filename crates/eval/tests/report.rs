@@ -6,7 +6,8 @@
 
 use eval::{
     write_report, EefPaths, EvalError, ExampleData, Improvement, JointSeries, MethodSummary,
-    PayloadRow, PregraspSummary, PregraspTrace, PregraspTrial, Results, RunInfo, SpeedRow, Stat,
+    PayloadRow, PregraspSummary, PregraspTrace, PregraspTrial, Results, RunInfo, SeedSpread,
+    SpeedRow, Stat,
 };
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -23,9 +24,16 @@ fn method(f: f64, runtime: Option<f64>) -> MethodSummary {
         vel: st(0.325 * f, 0.028 * f),
         eef_cm: st(2.981 * f, 0.355 * f),
         extra_s: st(0.75 * f, 0.091 * f),
+        vel_true: Some(st(0.2 * f, 0.02 * f)),
+        vel_sensor: Some(st(0.15, 0.01)),
         runtime_s: runtime.map(|r| st(r, r / 10.0)),
         clamped_points: runtime.map(|_| 0),
         improvement_pct: None,
+        // Learned rows: two training seeds, 2 % either side of the mean.
+        seeds: runtime.map(|_| {
+            let m = [0.069 * f, 0.325 * f, 2.981 * f, 0.75 * f];
+            SeedSpread::of(vec![7, 8], vec![m.map(|v| 0.98 * v), m.map(|v| 1.02 * v)])
+        }),
     }
 }
 
@@ -105,6 +113,7 @@ fn synthetic() -> Results {
             speed: 1.0,
             quick: true,
             joints: 7,
+            training_seeds: vec![7, 8],
         },
         methods,
         payload,
@@ -241,7 +250,24 @@ fn writes_every_table_and_figure_with_finite_numbers() {
         );
     }
     // Ours and the paper's side by side, in the paper's `mean±ci (impr%)` layout.
-    assert!(md.contains("| FIN-DWH | 0.0276±0.0024 (+60%) |"), "{md}");
+    // Learned rows carry the spread of their seed means: 0.0276·0.04/√2 = 0.0008 rad.
+    assert!(
+        md.contains("| FIN-DWH | 0.0276±0.0024 (+60%); σ 0.0008 over 2 seeds |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("Learned methods: 2 training seeds (7, 8)"),
+        "{md}"
+    );
+    assert!(
+        md.contains("FIN-DWH has the lower joint position error in 2 of 2: FIN-DWH is better than DWH in every seed"),
+        "{md}"
+    );
+    // The simulator-only velocity diagnostic: FIN-DWH's true error 0.08 against 0.2.
+    assert!(
+        md.contains("| FIN-DWH | 0.130±0.011 (+60%) | 0.080±0.008 (+60%) | 0.150±0.010 |"),
+        "{md}"
+    );
     assert!(
         md.contains("0.0360±0.0033 (+48%)"),
         "paper's FIN-DWH cell missing"
@@ -322,7 +348,7 @@ fn one_sign_convention_microseconds_and_one_precision_per_number() {
         md.contains("| Position mode | 0.1518±0.0132 (-120%) |"),
         "{md}"
     );
-    assert!(md.contains("| FIN-DWH | 0.0276±0.0024 (+60%) |"), "{md}");
+    assert!(md.contains("| FIN-DWH | 0.0276±0.0024 (+60%); σ"), "{md}");
     // FIN-DWH (0.4) over DWH (0.6): an improvement of +33%, the paper's 0.036 over 0.040 +10%.
     assert!(
         md.contains("improves the joint position error over DWH alone by +33% (paper: +10%)"),

@@ -23,6 +23,10 @@ pub struct TrainConfig {
     pub seed: u64,
     /// FIN-DWH ablation: train the FIN jointly instead of keeping it frozen.
     pub train_fin: bool,
+    /// Seconds of each recording's settle tail trained on, the command held at its end
+    /// (`learn::data`); 0 = the paper's windows, which end with the desired trajectory.
+    #[serde(default)]
+    pub tail_s: f64,
 }
 
 impl TrainConfig {
@@ -37,6 +41,7 @@ impl TrainConfig {
             patience: if arch.is_sequence() { 30 } else { 8 },
             seed: 0,
             train_fin: false,
+            tail_s: 0.0,
         }
     }
 
@@ -82,6 +87,9 @@ impl TrainConfig {
         }
         if !(self.l2.is_finite() && self.l2 >= 0.0) {
             return bad(format!("l2 {} must be non-negative", self.l2));
+        }
+        if !(self.tail_s.is_finite() && (0.0..=60.0).contains(&self.tail_s)) {
+            return bad(format!("tail_s {} s must be in [0, 60]", self.tail_s));
         }
         if !(self.val_frac > 0.0 && self.val_frac < 1.0) {
             return bad(format!(

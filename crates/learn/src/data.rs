@@ -10,7 +10,12 @@
 //!   trajectory, treated as if it had been desired → the command that produced it,
 //!   `[θc(t+1), θ̇c(t+1)]`.
 //!
-//! Only the first T achieved rows are used (the settling tail has no command).
+//! **The settle tail.** After the desired end the inner controller holds the last command
+//! while the arm settles; the recording goes on until it has. With `tail` > 0 the first `tail`
+//! of those rows (as many as were recorded) join the trajectory, the command held at its last
+//! point with zero velocity and acceleration, so the models also learn the terminal approach:
+//! what the arm does, and what must be sent, once the motion has ended. With `tail` = 0 (the
+//! paper) only the first T achieved rows are used.
 //!
 //! **Residual targets.** Every model predicts its target *relative to the window's own next
 //! point*: the stored target is `[θ, θ̇](t+1)` of the destination minus `[θ, θ̇](t+1)` of the
@@ -51,8 +56,14 @@ pub struct Pairs {
     pub len: usize,
 }
 
-/// The training pairs of one recording (`index` names it in errors).
-pub fn pairs(rec: &Recording, dir: Direction, index: usize) -> Result<Pairs, LearnError> {
+/// The training pairs of one recording (`index` names it in errors), with up to `tail` rows of
+/// its settle tail (see the module docs).
+pub fn pairs(
+    rec: &Recording,
+    dir: Direction,
+    index: usize,
+    tail: usize,
+) -> Result<Pairs, LearnError> {
     let n = rec.desired.dof();
     let t_len = rec.desired.len();
     if t_len < 2 {
@@ -71,11 +82,13 @@ pub fn pairs(rec: &Recording, dir: Direction, index: usize) -> Result<Pairs, Lea
             )));
         }
     }
+    let rows = t_len + tail.min(rec.achieved.len() - t_len);
+    let command = held(&rec.command, t_len, rows);
     let (src, dst) = match dir {
-        Direction::Forward => (&rec.command, &rec.achieved),
-        Direction::Inverse => (&rec.achieved, &rec.command),
+        Direction::Forward => (&command, &rec.achieved),
+        Direction::Inverse => (&rec.achieved, &command),
     };
-    let len = t_len - 1;
+    let len = rows - 1;
     let mut x = vec![0.0; len * 6 * n];
     let mut y = vec![0.0; len * 2 * n];
     for t in 0..len {
@@ -92,6 +105,23 @@ pub fn pairs(rec: &Recording, dir: Direction, index: usize) -> Result<Pairs, Lea
         }
     }
     Ok(Pairs { x, y, len })
+}
+
+/// The first `t_len` rows of `command`, then its last point held (zero velocity and
+/// acceleration) up to `rows` rows, as the trajectory server holds it after the end.
+fn held(command: &traj::Trajectory, t_len: usize, rows: usize) -> traj::Trajectory {
+    let mut out = traj::Trajectory::zeros(command.dt, command.joints.clone(), rows);
+    for r in 0..rows {
+        let s = r.min(t_len - 1);
+        for j in 0..command.dof() {
+            out.pos[(r, j)] = command.pos[(s, j)];
+            if r < t_len {
+                out.vel[(r, j)] = command.vel[(r, j)];
+                out.acc[(r, j)] = command.acc[(r, j)];
+            }
+        }
+    }
+    out
 }
 
 /// Record indices split by trajectory into (train, validation): `round(records · val_frac)`

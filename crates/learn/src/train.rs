@@ -297,11 +297,12 @@ pub fn prepare(
     } else {
         Direction::Forward
     };
+    let tail = (cfg.tail_s / data.meta.dt).round() as usize;
     let mut pairs: Vec<Option<Pairs>> = data
         .records
         .iter()
         .enumerate()
-        .map(|(i, r)| data::pairs(r, dir, i).map(Some))
+        .map(|(i, r)| data::pairs(r, dir, i, tail).map(Some))
         .collect::<Result<_, _>>()?;
     let (tr_idx, va_idx) = data::split(pairs.len(), cfg.val_frac, cfg.seed);
     let mut take =

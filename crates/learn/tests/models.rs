@@ -285,11 +285,42 @@ fn corrupt_or_mismatched_files_are_errors() {
 }
 
 #[test]
+fn the_settle_tail_holds_the_last_command() {
+    let ds = common::dataset(1);
+    let r = &ds.records[0];
+    let (t_len, recorded) = (r.desired.len(), r.achieved.len() - r.desired.len());
+    assert!(recorded >= 3, "the fixture recording has a settle tail");
+    let inv = pairs(r, Direction::Inverse, 0, 3).unwrap();
+    let fwd = pairs(r, Direction::Forward, 0, 3).unwrap();
+    assert_eq!(inv.len, t_len + 3 - 1);
+    // More tail than recorded: only what was recorded.
+    let all = pairs(r, Direction::Inverse, 0, recorded + 50).unwrap();
+    assert_eq!(all.len, r.achieved.len() - 1);
+    // The pair predicting row T + 1 (two rows past the end): target = held command − achieved,
+    // and the forward window's next point is the held command at rest.
+    let t = t_len;
+    for j in 0..7 {
+        let held = r.command.pos[(t_len - 1, j)];
+        assert_eq!(inv.x[t * 42 + 21 + j], r.achieved.pos[(t + 1, j)]);
+        assert_eq!(inv.y[t * 14 + j], held - r.achieved.pos[(t + 1, j)]);
+        assert_eq!(inv.y[t * 14 + 7 + j], -r.achieved.vel[(t + 1, j)]);
+        assert_eq!(fwd.x[t * 42 + 21 + j], held);
+        assert_eq!(fwd.x[t * 42 + 28 + j], 0.0);
+        assert_eq!(fwd.x[t * 42 + 35 + j], 0.0);
+        assert_eq!(fwd.y[t * 14 + j], r.achieved.pos[(t + 1, j)] - held);
+    }
+    // Within the trajectory the pairs are the paper's.
+    let paper = pairs(r, Direction::Inverse, 0, 0).unwrap();
+    assert_eq!(inv.x[..paper.x.len()], paper.x[..]);
+    assert_eq!(inv.y[..paper.y.len()], paper.y[..]);
+}
+
+#[test]
 fn hindsight_relabelling_swaps_achieved_and_command() {
     let ds = common::dataset(1);
     let r = &ds.records[0];
-    let inv = pairs(r, Direction::Inverse, 0).unwrap();
-    let fwd = pairs(r, Direction::Forward, 0).unwrap();
+    let inv = pairs(r, Direction::Inverse, 0, 0).unwrap();
+    let fwd = pairs(r, Direction::Forward, 0, 0).unwrap();
     assert_eq!(inv.len, r.desired.len() - 1);
     let t = 10;
     let x = &inv.x[t * 42..(t + 1) * 42];

@@ -39,6 +39,10 @@ pub struct Execution {
     /// Sensor positions and velocity estimates at the control rate (acc: spline derivative of
     /// the velocity), from t = 0 to the end of the recording; only with `full_rate`.
     pub full_rate: Option<Trajectory>,
+    /// The plant's true link velocities (rad/s) at the recording's instants, one row per row
+    /// of `recording.achieved`: noise-free, so only a simulator has them (a diagnostic of how
+    /// much of the measured velocity error is the sensor's).
+    pub true_vel: DMatrix<f64>,
 }
 
 /// A plant ready to run trajectories: the profile, the true arm with its payload, and the
@@ -192,6 +196,7 @@ impl Simulator {
             t_len + ((p.settle.timeout_s + p.settle.dwell_s) / desired.dt).ceil() as usize + 1;
         let mut pos_rows = Vec::with_capacity(max_rows * n);
         let mut vel_rows = Vec::with_capacity(max_rows * n);
+        let mut true_rows = Vec::with_capacity(max_rows * n);
         let mut full_pos = Vec::new();
         let mut full_vel = Vec::new();
         if options.full_rate {
@@ -211,6 +216,7 @@ impl Simulator {
             if k.is_multiple_of(per_record) {
                 pos_rows.extend_from_slice(&sensor.pos);
                 vel_rows.extend_from_slice(&sensor.vel);
+                true_rows.extend_from_slice(&plant.state.v);
                 if k / per_record + 1 >= t_len {
                     match settle.push(&sensor.pos, &target) {
                         Verdict::Pending => {}
@@ -247,6 +253,7 @@ impl Simulator {
                 extra_s,
             },
             full_rate,
+            true_vel: DMatrix::from_row_slice(true_rows.len() / n, n, &true_rows),
         })
     }
 

@@ -352,7 +352,7 @@ mod tests {
                 fin_dwh: Some(&m),
                 ..eval::Methods::default()
             };
-            let table = eval::main_table(&setup, &methods, &motions).unwrap();
+            let table = eval::main_table(&setup, &[(1, methods)], &motions).unwrap();
             let p = table["fin_dwh"].pos.mean;
             println!(
                 "{name}: FIN-DWH position error {p:.6} rad (baseline {:.6})",

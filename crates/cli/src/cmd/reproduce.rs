@@ -5,15 +5,17 @@
 //! 1. calibrate: the baseline protocol on the plant alone (`calibration.json`), so the report
 //!    says how hard the simulated arm is before any model is judged;
 //! 2. collect: the functional training motions (training seed domain) through the plant;
-//! 3. train: FIN first, then FC, RNN, DWH, FIN-DWH (FIN frozen) and the FIN-unfrozen ablation,
-//!    two models at a time on the two cores, each single-threaded and deterministic;
+//! 3. train: every method (FIN first, FC, RNN, DWH, FIN-DWH with the FIN frozen) with each of
+//!    `--training-seeds` seeds, and the FIN-unfrozen ablation with the first, one model per core,
+//!    each single-threaded and deterministic;
 //! 4. evaluate: every experiment on held-out motions (evaluation seed domain) and the report.
 //!
 //! The same seed gives the same dataset, weights and report numbers (runtimes aside).
 
 use crate::progress::{Bar, Bars};
 use eval::calibrate::{run as calibrate, CalibrateOptions};
-use eval::{EvalError, Learned, Scale, Setup};
+use eval::Job;
+use eval::{EvalError, Scale, Setup};
 use record::RecordError;
 use sim::{Mode, SimError};
 use std::collections::HashMap;
@@ -47,6 +49,10 @@ pub struct Args {
     /// Robot time of training data (minutes); default 45, or 10 with --quick.
     #[arg(long)]
     minutes: Option<f64>,
+    /// How many training seeds each learned method gets (seed, seed + 1, …); the tables show
+    /// the mean over them and their spread. Default 3, or 2 with --quick.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=10))]
+    training_seeds: Option<u64>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -132,18 +138,23 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
     data.save(&work.join("train.fsd"))?;
 
     // 3. Train, one bar per model, fed by learn's per-epoch reports.
-    let lines: Arc<Mutex<HashMap<Learned, Bar>>> = Arc::default();
-    for m in Learned::PHASES.iter().flatten() {
-        let bar = bars.epochs(m.key(), m.config(args.seed).epochs as u64);
-        lines.lock().expect("bars").insert(*m, bar);
+    let n_seeds = args
+        .training_seeds
+        .unwrap_or(if args.quick { 2 } else { 3 });
+    let seeds: Vec<u64> = (0..n_seeds).map(|i| args.seed + i).collect();
+    let lines: Arc<Mutex<HashMap<Job, Bar>>> = Arc::default();
+    for job in eval::schedule::jobs(&seeds) {
+        let label = format!("{} s{}", job.method.key(), job.seed);
+        let bar = bars.epochs(&label, job.method.config(job.seed).epochs as u64);
+        lines.lock().expect("bars").insert(job, bar);
     }
     let shown = lines.clone();
     let trained = eval::train_all(
         &data,
-        args.seed,
+        &seeds,
         &work,
-        Arc::new(move |m, e| {
-            if let Some(bar) = shown.lock().expect("bars").get(&m) {
+        Arc::new(move |job, e| {
+            if let Some(bar) = shown.lock().expect("bars").get(&job) {
                 bar.set_position(e.done as u64);
                 bar.set_message(format!("val {:.3e} best {:.3e}", e.val_mse, e.best_val));
                 if e.stopped || e.done == e.epochs {
@@ -170,7 +181,7 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
         seed: args.seed,
         progress: &progress,
     };
-    let (results, examples) = eval::run_all(&setup, &trained.methods(), &scale)?;
+    let (results, examples) = eval::run_all(&setup, &trained.per_seed(), &scale)?;
     eval::write_report(&out, &results, Some(&examples))?;
     bar.finish_with_message("evaluate: done");
 

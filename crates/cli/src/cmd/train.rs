@@ -52,6 +52,10 @@ pub struct Args {
     /// Seed of initialisation, split and shuffling (the same default as `reproduce`).
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Seconds of each recording's settle tail to train on, the command held at its end
+    /// (0: the paper's windows, which end with the desired trajectory).
+    #[arg(long)]
+    tail: Option<f64>,
     /// FIN-DWH ablation: train the FIN jointly instead of freezing it.
     #[arg(long)]
     train_fin: bool,
@@ -120,6 +124,7 @@ pub fn run(args: &Args) -> Result<(), TrainCmdError> {
         patience: args.patience.unwrap_or(base.patience),
         seed: args.seed,
         train_fin: args.train_fin,
+        tail_s: args.tail.unwrap_or(base.tail_s),
     };
     let bar = crate::progress::Bars::new().epochs(args.model.name(), cfg.epochs as u64);
     if args.quiet {

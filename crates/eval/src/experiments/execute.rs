@@ -43,6 +43,9 @@ pub(crate) struct Evaluated {
     pub commands: Option<Commands>,
     /// Per motion: [pos (rad), vel (rad/s), eef (cm), extra (s)].
     pub metrics: Vec<[f64; 4]>,
+    /// Per motion: the simulator-only velocity diagnostics (rad/s), true vs desired and
+    /// measured vs true ([`crate::metrics::true_vel_errors`]).
+    pub true_vel: Vec<[f64; 2]>,
 }
 
 /// Feed-forward for every motion, one at a time so each call is timed alone. The deployable
@@ -151,10 +154,18 @@ pub(crate) fn evaluate(
         })
         .collect::<Result<Vec<_>, _>>()?;
     let metrics = metrics(sim.arm(), &executions)?;
+    let true_vel = executions
+        .iter()
+        .map(|e| {
+            let r = &e.recording;
+            crate::metrics::true_vel_errors(&r.desired, &r.achieved, &e.true_vel)
+        })
+        .collect::<Result<_, _>>()?;
     Ok(Evaluated {
         executions,
         commands,
         metrics,
+        true_vel,
     })
 }
 
@@ -202,6 +213,12 @@ impl Evaluated {
         ])
     }
 
+    /// Mean and CI of true-velocity diagnostic `k` (0 true vs desired, 1 measured vs true).
+    fn true_stat(&self, key: &str, k: usize, name: &str) -> Result<Stat, EvalError> {
+        let xs: Vec<f64> = self.true_vel.iter().map(|v| v[k]).collect();
+        Stat::of(&format!("{key}.{name}"), &xs)
+    }
+
     /// The table row, with the improvement over `baseline` when given.
     pub fn summary(
         &self,
@@ -214,6 +231,8 @@ impl Evaluated {
             _ => None,
         };
         Ok(MethodSummary {
+            vel_true: Some(self.true_stat(key, 0, "vel_true")?),
+            vel_sensor: Some(self.true_stat(key, 1, "vel_sensor")?),
             n: self.metrics.len(),
             pos,
             vel,
@@ -222,6 +241,7 @@ impl Evaluated {
             runtime_s,
             clamped_points: self.commands.as_ref().map(|c| c.clamped),
             improvement_pct: baseline.map(|b| Improvement::over(b, [pos, vel, eef_cm, extra_s])),
+            seeds: None,
         })
     }
 }

@@ -123,16 +123,24 @@ impl Scale {
 }
 
 /// The whole protocol: main tables (with the ablation when its model is given), payload
-/// table, speed sweep, pre-grasp placements and the example figures' data.
+/// table, speed sweep, pre-grasp placements and the example figures' data. `per_seed` holds
+/// the models of each training seed, primary first: the main tables use every seed, the other
+/// experiments the primary seed's models.
 pub fn run_all(
     setup: &Setup,
-    methods: &Methods,
+    per_seed: &[(u64, Methods)],
     scale: &Scale,
 ) -> Result<(Results, examples::ExampleData), EvalError> {
     scale.validate()?;
+    let Some((_, methods)) = per_seed.first() else {
+        return Err(EvalError::MissingModel {
+            experiment: "the evaluation",
+            model: "any trained model",
+        });
+    };
     let motions =
         crate::calibrate::eval_motions(setup.profile, scale.n_main, scale.speed, setup.seed)?;
-    let table = main_table(setup, methods, &motions)?;
+    let table = main_table(setup, per_seed, &motions)?;
     let payload = payload_table(setup, methods, &motions[..scale.n_payload], &scale.payloads)?;
     let sweep = speed_sweep(setup, methods, &scale.sweep_speeds, scale.n_sweep)?;
     let (pre, trace) = pregrasp(
@@ -156,6 +164,7 @@ pub fn run_all(
             speed: scale.speed,
             quick: scale.quick,
             joints: motions.first().map_or(0, |m| m.traj.dof()),
+            training_seeds: per_seed.iter().map(|(s, _)| *s).collect(),
         },
         methods: table,
         payload,

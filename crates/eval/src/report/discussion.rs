@@ -224,12 +224,32 @@ fn ranking(r: &Results, out: &mut Vec<String>) {
             .zip(paper::method("fin_dwh"))
             .and_then(|(d, f)| improvement_pct(d.pos.mean, f.pos.mean));
         out.push(format!(
-            "Adding FIN to DWH improves the joint position error over DWH alone by {} (paper: {}); the intervals {}.",
+            "Adding FIN to DWH improves the joint position error over DWH alone by {} (paper: {}); the intervals {}.{}",
             signed_pct(ours),
             signed_pct(theirs),
-            if overlap(fd.pos, d.pos) { "overlap" } else { "do not overlap" }
+            if overlap(fd.pos, d.pos) { "overlap" } else { "do not overlap" },
+            seed_order(fd, d)
         ));
     }
+}
+
+/// Whether FIN-DWH's order against DWH on joint position holds in every training seed.
+fn seed_order(fd: &MethodSummary, d: &MethodSummary) -> String {
+    let (Some(f), Some(g)) = (&fd.seeds, &d.seeds) else {
+        return String::new();
+    };
+    let (below, n) = f.below(g, 0);
+    if n < 2 {
+        return String::new();
+    }
+    let verdict = if below == n {
+        "FIN-DWH is better than DWH in every seed: the order holds over seeds"
+    } else if below == 0 {
+        "DWH is better than FIN-DWH in every seed: that order holds over seeds"
+    } else {
+        "the order changes with the seed, so no order between them is claimed"
+    };
+    format!(" Per training seed, FIN-DWH has the lower joint position error in {below} of {n}: {verdict}.")
 }
 
 /// Which pairs our order swaps relative to the paper's, and whether the data resolve them.
@@ -440,6 +460,36 @@ fn pregrasp(r: &Results, out: &mut Vec<String>) {
 }
 
 /// All discussion sentences, in report order.
+/// The velocity floor, measured: the sensor's own error, and FIN-DWH's and ILC's true-velocity
+/// improvements beside their measured ones.
+fn velocity_floor(r: &Results, out: &mut Vec<String>) {
+    let Some(b) = r.methods.get("baseline") else {
+        return;
+    };
+    let (Some(bt), Some(bs)) = (b.vel_true, b.vel_sensor) else {
+        return;
+    };
+    let mut parts = Vec::new();
+    for key in ["fin_dwh", "ilc"] {
+        if let Some(t) = r.methods.get(key).and_then(|m| m.vel_true.map(|t| (m, t))) {
+            parts.push(format!(
+                "{} {} measured, {} against the true velocity",
+                display(key),
+                signed_pct(improvement_pct(b.vel.mean, t.0.vel.mean)),
+                signed_pct(improvement_pct(bt.mean, t.1.mean))
+            ));
+        }
+    }
+    out.push(format!(
+        "Velocity floor, measured in the simulator: the sensor's own velocity error is {:.3} rad/s, {:.0}% of the baseline's measured velocity error ({:.3} rad/s); against the true velocity the baseline's error is {:.3} rad/s. Improvements over the baseline: {}.",
+        bs.mean,
+        100.0 * bs.mean / b.vel.mean,
+        b.vel.mean,
+        bt.mean,
+        parts.join("; ")
+    ));
+}
+
 pub(crate) fn sentences(r: &Results) -> Vec<String> {
     let mut out = Vec::new();
     if r.run.quick {
@@ -448,6 +498,7 @@ pub(crate) fn sentences(r: &Results) -> Vec<String> {
     calibration(r, &mut out);
     learned(r, &mut out);
     ranking(r, &mut out);
+    velocity_floor(r, &mut out);
     ablation(r, &mut out);
     payload(r, &mut out);
     speed(r, &mut out);

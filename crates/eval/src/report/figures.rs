@@ -19,6 +19,8 @@ const DESIRED: (RGBColor, Stroke) = (BLUE, Stroke::Solid);
 const BASELINE: (RGBColor, Stroke) = (RED, Stroke::Dashed);
 const FIN_DWH: (RGBColor, Stroke) = (RGBColor(0, 150, 0), Stroke::LongDashed);
 const COMMAND: (RGBColor, Stroke) = (MAGENTA, Stroke::Dotted);
+/// The ILC oracle in the speed sweep: grey, dotted (a bound, not a method).
+const ILC: (RGBColor, Stroke) = (RGBColor(110, 110, 110), Stroke::Dotted);
 
 /// Pixel sizes of the figures.
 pub(crate) const JOINT_SIZE: (u32, u32) = (1600, 900);
@@ -199,7 +201,8 @@ pub(crate) fn eef_example(path: &Path, ex: &ExampleData) -> Result<(), EvalError
 const SPEED_OFFSET: f64 = 0.06;
 
 /// Mean joint position and velocity error against maximum joint speed, with 95 % CI bars; the
-/// baseline is drawn slightly left of each speed and FIN-DWH slightly right.
+/// baseline is drawn slightly left of each speed, FIN-DWH slightly right and the ILC oracle (when
+/// present) at the speed itself.
 pub(crate) fn speed_sweep(path: &Path, rows: &[SpeedRow], joints: usize) -> Result<(), EvalError> {
     let mut speeds: Vec<f64> = rows.iter().map(|r| r.speed).collect();
     speeds.sort_by(f64::total_cmp);
@@ -262,7 +265,11 @@ pub(crate) fn speed_sweep(path: &Path, rows: &[SpeedRow], joints: usize) -> Resu
                 &[
                     curve("baseline", "baseline", BASELINE, -1.0, vel),
                     curve("fin_dwh", "FIN-DWH", FIN_DWH, 1.0, vel),
-                ],
+                    curve("ilc", "ILC (oracle)", ILC, 0.0, vel),
+                ]
+                .into_iter()
+                .filter(|l| !l.points.is_empty())
+                .collect::<Vec<_>>(),
             )?;
         }
         Ok(())

@@ -40,6 +40,38 @@ fn improvement(m: &MethodSummary, pick: fn(&Improvement) -> Option<f64>) -> Stri
     pct(m.improvement_pct.as_ref().and_then(pick))
 }
 
+/// `mean±ci (impr%)`, then `; σ 0.0008 over 3 seeds` for a method trained with several seeds
+/// (the standard deviation of the seed means of metric `k`: 0 pos, 1 vel, 2 eef, 3 extra).
+fn cell(m: &MethodSummary, k: usize, dp: usize, pick: fn(&Improvement) -> Option<f64>) -> String {
+    let spread = match &m.seeds {
+        Some(s) if s.seeds.len() > 1 => {
+            format!("; σ {:.*} over {} seeds", dp, s.sd[k], s.seeds.len())
+        }
+        _ => String::new(),
+    };
+    format!(
+        "{} {}{spread}",
+        pm(m.metrics()[k], dp),
+        improvement(m, pick)
+    )
+}
+
+/// The note under Tables I and II on what ± and σ are.
+fn seeds_note(r: &Results) -> String {
+    match r.run.training_seeds.len() {
+        0 | 1 => String::new(),
+        n => format!(
+            " Learned methods: {n} training seeds ({}); each row is over the per-trajectory mean across seeds, and σ is the standard deviation of the {n} seed means (the spread a reader retraining the model should expect).",
+            r.run
+                .training_seeds
+                .iter()
+                .map(|s| s.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
 /// Paper cell `mean±ci (impr%)` for a method key, computing the paper's improvement from its means.
 fn paper_cell(key: &str, pick: fn(&paper::PaperMethod) -> PaperStat, dp: usize) -> String {
     match (paper::method(key), paper::method("baseline")) {
@@ -70,11 +102,9 @@ fn table_one(out: &mut String, r: &Results) {
         if let Some(m) = r.methods.get(key) {
             let _ = writeln!(
                 out,
-                "| {name} | {} {} | {} {} | {} | {} |",
-                pm(m.pos, POS_DP),
-                improvement(m, |i| i.pos),
-                pm(m.vel, VEL_DP),
-                improvement(m, |i| i.vel),
+                "| {name} | {} | {} | {} | {} |",
+                cell(m, 0, POS_DP, |i| i.pos),
+                cell(m, 1, VEL_DP, |i| i.vel),
                 if key == "position" {
                     position_mode_paper.clone()
                 } else {
@@ -84,7 +114,7 @@ fn table_one(out: &mut String, r: &Results) {
             );
         }
     }
-    let _ = writeln!(out, "\n95% confidence interval of the mean after ±; improvement over the baseline in brackets (positive = better). The paper gives plain position mode as mean (σ), not a CI.\n");
+    let _ = writeln!(out, "\n95% confidence interval of the mean after ±; improvement over the baseline in brackets (positive = better). The paper gives plain position mode as mean (σ), not a CI.{}\n", seeds_note(r));
 }
 
 fn table_two(out: &mut String, r: &Results) {
@@ -98,11 +128,9 @@ fn table_two(out: &mut String, r: &Results) {
         if let Some(m) = r.methods.get(key) {
             let _ = writeln!(
                 out,
-                "| {name} | {} {} | {} {} | {} | {} |",
-                pm(m.eef_cm, EEF_DP),
-                improvement(m, |i| i.eef_cm),
-                pm(m.extra_s, EXTRA_DP),
-                improvement(m, |i| i.extra_s),
+                "| {name} | {} | {} | {} | {} |",
+                cell(m, 2, EEF_DP, |i| i.eef_cm),
+                cell(m, 3, EXTRA_DP, |i| i.extra_s),
                 paper_cell(key, |p| p.eef_cm, EEF_DP),
                 paper_cell(key, |p| p.extra_s, EXTRA_DP),
             );
@@ -237,10 +265,10 @@ fn speed_table(out: &mut String, r: &Results) {
     let _ = writeln!(out, "| Max speed, rad/s | Method | n | Joint position error, rad | Joint velocity error, rad/s | EEF, cm |");
     let _ = writeln!(out, "|---|---|---|---|---|---|");
     for row in &r.speed_sweep {
-        let name = if row.method == "fin_dwh" {
-            "FIN-DWH"
-        } else {
-            "Baseline"
+        let name = match row.method.as_str() {
+            "fin_dwh" => "FIN-DWH",
+            "ilc" => "ILC (oracle)",
+            _ => "Baseline",
         };
         let _ = writeln!(
             out,
@@ -254,7 +282,7 @@ fn speed_table(out: &mut String, r: &Results) {
     }
     let _ = writeln!(
         out,
-        "\nIn the figure: means with their 95% confidence intervals as bars, joint errors {}; the two methods are drawn slightly apart along the speed axis so that their bars do not overlap.\n",
+        "\nIn the figure: means with their 95% confidence intervals as bars, joint errors {}; the methods are drawn slightly apart along the speed axis so that their bars do not overlap. ILC learns each motion by repeating it, so its curve is the limit of feed-forward at each speed, not a deployable method.\n",
         summed_over(r.run.joints)
     );
     let _ = writeln!(out, "![error against maximum speed]({FIG_SPEED})\n");
@@ -319,6 +347,7 @@ pub(crate) fn render(r: &Results, has_examples: bool, has_pregrasp_trace: bool) 
     table_one(&mut out, r);
     table_two(&mut out, r);
     super::gap::gap_table(&mut out, r);
+    super::velocity::true_velocity_table(&mut out, r);
     runtime_table(&mut out, r);
     ablation_table(&mut out, r);
     payload_table(&mut out, r);

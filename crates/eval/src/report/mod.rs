@@ -7,6 +7,7 @@ mod format;
 mod gap;
 mod markdown;
 mod plot;
+mod velocity;
 
 use crate::experiments::examples::ExampleData;
 use crate::results::Results;
