@@ -284,3 +284,68 @@ fn worker(
         ready.notify_all();
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_method_per_seed_the_ablation_once_and_fins_first() {
+        let j = jobs(&[4, 9]);
+        assert_eq!(j.len(), 2 * 5 + 1);
+        assert_eq!(
+            &j[..2],
+            &[
+                Job {
+                    method: Learned::Fin,
+                    seed: 4
+                },
+                Job {
+                    method: Learned::Fin,
+                    seed: 9
+                }
+            ]
+        );
+        let ablation: Vec<u64> = j
+            .iter()
+            .filter(|x| x.method == Learned::FinDwhUnfrozen)
+            .map(|x| x.seed)
+            .collect();
+        assert_eq!(ablation, [4]);
+        for m in [Learned::Fc, Learned::Rnn, Learned::Dwh, Learned::FinDwh] {
+            assert_eq!(j.iter().filter(|x| x.method == m).count(), 2, "{m:?}");
+        }
+        // A job's FIN is queued before it.
+        for (i, x) in j.iter().enumerate() {
+            if let Some(need) = x.method.needs() {
+                assert!(j[..i].iter().any(|y| y.method == need && y.seed == x.seed));
+            }
+        }
+        let work = Path::new("w");
+        assert_eq!(j[0].file(work, 4), work.join("fin.safetensors"));
+        assert_eq!(j[1].file(work, 4), work.join("fin.seed9.safetensors"));
+    }
+
+    #[test]
+    fn no_seed_or_a_repeated_seed_is_refused() {
+        let data = Dataset {
+            meta: record::DatasetMeta {
+                version: 2,
+                robot: "r".into(),
+                dt: 0.05,
+                joints: Vec::new(),
+                limits: Vec::new(),
+                profile: "p".into(),
+                seed: 1,
+                mode: "position_w_id".into(),
+            },
+            records: Vec::new(),
+        };
+        let quiet: OnEpoch = Arc::new(|_, _| {});
+        let dir = Path::new("/nonexistent");
+        for seeds in [&[][..], &[3, 3][..]] {
+            let e = train_all(&data, seeds, dir, quiet.clone()).unwrap_err();
+            assert!(e.to_string().contains("training seeds"), "{e}");
+        }
+    }
+}
