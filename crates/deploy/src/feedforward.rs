@@ -5,10 +5,16 @@
 //! θ̇f(0) = θ̇d(0) (the arm is there already; the smoothing below treats that sample like every
 //! other, so after it θf(0) is close to, not exactly, θd(0)). Sequence models run once from rest over the T − 1
 //! windows. Then, unless raw:
-//! 1. each joint's command positions and velocities are smoothed by a zero-phase
-//!    Savitzky–Golay filter (window 21, order 2; a shorter trajectory uses the largest odd
-//!    window that fits, at least 3, and one shorter than 3 points is left unfiltered — the
-//!    window used is reported);
+//! 1. each joint's *correction* — command minus desired, for positions and velocities — is
+//!    smoothed by a zero-phase Savitzky–Golay filter (window 21, order 2; a shorter trajectory
+//!    uses the largest odd window that fits, at least 3, and one shorter than 3 points is left
+//!    unfiltered — the window used is reported), and added back to the desired trajectory. The
+//!    paper smooths the commands themselves; a quadratic over 21 samples (1 s) cannot follow a
+//!    fast trajectory's curvature, so that distorts the desired part of every command (most at
+//!    the ends, where the fit extrapolates: several mrad on Baxter's wrist joints at the goal).
+//!    Smoothing only the small learned correction removes the noise the paper's filter is
+//!    for and leaves the desired trajectory exact: on 40 held-out Baxter motions the same
+//!    FIN-DWH model tracks 15 % better (BENCHMARKS.md);
 //! 2. over the last [`GOAL_BLEND_S`] seconds the commands are blended smoothly back onto the
 //!    desired trajectory, so the final command is exactly the goal (θd(T−1), θ̇d(T−1)). The
 //!    inner controller holds the final command until the arm settles, and its integral action
@@ -160,7 +166,8 @@ pub fn commands_raw(
     Ok(cmd)
 }
 
-/// Commands for `desired`: model, Savitzky–Golay smoothing, goal blend, then the limit check.
+/// Commands for `desired`: model, Savitzky–Golay smoothing of the correction, goal blend,
+/// then the limit check.
 pub fn feedforward(
     net: &Net,
     desired: &Trajectory,
@@ -179,12 +186,8 @@ pub fn feedforward(
     let w = filter_window(t_len);
     if w > 0 {
         let sg = SavGol::new(w, SAVGOL_ORDER)?;
-        let mut col = vec![0.0; t_len];
-        for m in [&mut cmd.pos, &mut cmd.vel] {
-            for j in 0..n {
-                sg.apply(m.column(j).as_slice(), &mut col)?;
-                m.column_mut(j).copy_from_slice(&col);
-            }
+        for (m, d) in [(&mut cmd.pos, &desired.pos), (&mut cmd.vel, &desired.vel)] {
+            *m = d + sg.apply_columns(&(&*m - d))?;
         }
     }
     blend_goal(&mut cmd, desired);

@@ -142,7 +142,9 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
         progress: &quiet,
     };
     let motions = eval::calibrate::eval_motions(&profile, 3, 1.0, SEED).unwrap();
-    let model = identity_fc(motions[0].traj.joints.clone(), motions[0].traj.dt);
+    // A network whose correction is a constant 3 mrad on every joint position.
+    let mut model = identity_fc(motions[0].traj.joints.clone(), motions[0].traj.dt);
+    model.norm.out_mean[..7].iter_mut().for_each(|m| *m = 0.003);
     let methods = Methods {
         fc: Some(&model),
         ..Methods::default()
@@ -151,28 +153,32 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
     let fc = &table["fc"];
     assert_eq!(fc.runtime_s.map(|r| r.mean > 0.0), Some(true));
 
-    // Independent path: the identity network's commands are the desired points, so the
-    // feed-forward is the Savitzky–Golay(21, 2) smoothed desired trajectory; execute it with
-    // the same noise seeds in position_w_id and score it against the desired trajectory.
+    // Independent path: the correction is 0 at the start (the first command is the start
+    // point) and 3 mrad after it; smoothed by the scipy-checked Savitzky–Golay(21, 2) filter,
+    // added to the desired positions, blended onto the goal over the last 5 samples
+    // (smoothstep); execute it with the same noise seeds in position_w_id and score it against
+    // the desired trajectory.
     let sim = sim::Simulator::new(&profile, 0.0).unwrap();
     let arm = sim.arm().clone();
     let limits = arm.limits();
-    let sg = traj::SavGol::new(21, 2).unwrap();
     let mut data = robot::Data::new(&arm);
     let (mut pos, mut eef) = (Vec::new(), Vec::new());
     for (i, m) in motions.iter().enumerate() {
         let mut cmd = m.traj.clone();
-        cmd.pos = sg.apply_columns(&m.traj.pos).unwrap();
-        cmd.vel = sg.apply_columns(&m.traj.vel).unwrap();
-        // learn's goal blend: smoothstep onto the desired trajectory over the last 5 samples.
+        let mut step = vec![0.003; cmd.len()];
+        step[0] = 0.0;
+        let smooth = traj::savgol(&step, 21, 2).unwrap();
         let last = cmd.len() - 1;
-        for i in 0..5 {
-            let x = (i + 1) as f64 / 5.0;
-            let w = x * x * (3.0 - 2.0 * x);
-            let t = last - 4 + i;
+        for t in 0..cmd.len() {
+            let w = match (t + 5).checked_sub(last + 1) {
+                None => 0.0,
+                Some(i) => {
+                    let x = (i + 1) as f64 / 5.0;
+                    x * x * (3.0 - 2.0 * x)
+                }
+            };
             for j in 0..cmd.dof() {
-                cmd.pos[(t, j)] += w * (m.traj.pos[(t, j)] - cmd.pos[(t, j)]);
-                cmd.vel[(t, j)] += w * (m.traj.vel[(t, j)] - cmd.vel[(t, j)]);
+                cmd.pos[(t, j)] += (1.0 - w) * smooth[t];
             }
         }
         for (j, l) in limits.iter().enumerate() {
@@ -211,7 +217,7 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
         fc.eef_cm.mean
     );
     // And the check can tell commands apart: sending the raw desired (the baseline) instead of
-    // its smoothed, goal-blended copy moves the error by well over the tolerance above.
+    // the corrected, goal-blended copy moves the error by well over the tolerance above.
     let base = table["baseline"].pos.mean;
     assert!(
         (base - fc.pos.mean).abs() > 2.0 * TOL * fc.pos.mean,

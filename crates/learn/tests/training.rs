@@ -192,7 +192,8 @@ fn feedforward_maps_starts_filters_and_reports_clamps() {
     .unwrap();
     let net = deploy::Net::new(&m).unwrap();
     // A desired path with a 2 mrad zigzag: residual models pass it through to the raw
-    // commands, and the smoothing must take it out.
+    // commands, so their correction (command − desired) is rough, and the smoothing of the
+    // correction must take that out while the desired trajectory itself passes unchanged.
     let mut d = common::desired(50, 99);
     for t in 1..d.len() - 1 {
         d.pos[(t, 0)] += if t % 2 == 0 { 1e-3 } else { -1e-3 };
@@ -207,10 +208,12 @@ fn feedforward_maps_starts_filters_and_reports_clamps() {
         assert_eq!(raw.pos[(0, j)], d.pos[(0, j)], "first command is the start");
         assert_eq!(raw.vel[(0, j)], d.vel[(0, j)]);
     }
-    // Smoothing: second differences shrink (before the goal blend's last 5 samples).
+    // Smoothing: second differences of the correction shrink (before the goal blend's last
+    // 5 samples).
     let rough = |t: &traj::Trajectory| -> f64 {
+        let c = |k: usize| t.pos[(k, 0)] - d.pos[(k, 0)];
         (1..t.len() - 6)
-            .map(|k| (t.pos[(k + 1, 0)] - 2.0 * t.pos[(k, 0)] + t.pos[(k - 1, 0)]).abs())
+            .map(|k| (c(k + 1) - 2.0 * c(k) + c(k - 1)).abs())
             .sum()
     };
     assert!(
@@ -225,15 +228,16 @@ fn feedforward_maps_starts_filters_and_reports_clamps() {
         assert!((cmd.pos[(last, j)] - d.pos[(last, j)]).abs() < 1e-12);
         assert!((cmd.vel[(last, j)] - d.vel[(last, j)]).abs() < 1e-12);
     }
-    let sg = traj::savgol(raw.pos.column(0).as_slice(), 21, 2).unwrap();
-    assert_eq!(
-        cmd.pos[(last - 5, 0)],
-        sg[last - 5],
-        "before the blend: filtered model output"
+    let correction: Vec<f64> = (0..d.len())
+        .map(|t| raw.pos[(t, 0)] - d.pos[(t, 0)])
+        .collect();
+    let sg = traj::savgol(&correction, 21, 2).unwrap();
+    assert!(
+        (cmd.pos[(last - 5, 0)] - (d.pos[(last - 5, 0)] + sg[last - 5])).abs() < 1e-15,
+        "before the blend: desired plus the filtered correction"
     );
-    assert_ne!(
-        cmd.pos[(last - 2, 0)],
-        sg[last - 2],
+    assert!(
+        (cmd.pos[(last - 2, 0)] - (d.pos[(last - 2, 0)] + sg[last - 2])).abs() > 1e-12,
         "inside the blend: moved towards the goal"
     );
     // Tight limits clamp, and the counts say so.
