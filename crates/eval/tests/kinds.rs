@@ -123,6 +123,7 @@ fn old_results_files_load_without_kinds_and_new_ones_keep_them() {
             speed: 0.8,
             quick: true,
             joints: 7,
+            training_seeds: vec![],
         },
         methods: suite.kinds[0].methods.clone(),
         payload: vec![],
