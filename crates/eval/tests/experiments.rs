@@ -169,7 +169,7 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
         step[0] = 0.0;
         let smooth = traj::savgol(&step, 21, 2).unwrap();
         let last = cmd.len() - 1;
-        for t in 0..cmd.len() {
+        for (t, s) in smooth.iter().enumerate() {
             let w = match (t + 5).checked_sub(last + 1) {
                 None => 0.0,
                 Some(i) => {
@@ -178,7 +178,7 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
                 }
             };
             for j in 0..cmd.dof() {
-                cmd.pos[(t, j)] += (1.0 - w) * smooth[t];
+                cmd.pos[(t, j)] += (1.0 - w) * s;
             }
         }
         for (j, l) in limits.iter().enumerate() {
