@@ -83,7 +83,7 @@ fn main() {
     let d = desired(model.joints.clone());
     let mut w = vec![0.0; 79 * 42];
     for (t, row) in w.chunks_exact_mut(42).enumerate() {
-        window(&d.pos, &d.vel, &d.acc, t, row);
+        window(&d.pos, &d.vel, &d.acc, d.len(), t, 1, row);
     }
     let mut y = vec![0.0; 79 * 14];
     let mut ws = net.workspace();

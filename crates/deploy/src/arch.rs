@@ -1,8 +1,9 @@
 //! The five architectures: names, tensor layouts (dynoNet/PyTorch names and shapes), parameter
 //! counts and the paper's optimiser settings.
 //!
-//! With N joints the input window has 6N elements and the output 2N ([θ(t+1), θ̇(t+1)]); the
-//! paper's numbers are for N = 7. Tensor names follow PyTorch `nn.Sequential` numbering (a ReLU
+//! With N joints and a lookahead of k future points the input window has 3N(k + 1) elements
+//! ([`crate::window::width`]; 6N for the paper's k = 1) and the output 2N ([θ(t+1), θ̇(t+1)]);
+//! the paper's numbers are for N = 7, k = 1. Tensor names follow PyTorch `nn.Sequential` numbering (a ReLU
 //! sits at the odd indices), so `net.0`, `net.2`, `net.4` are the Linear layers of an MLP and a
 //! DWH branch is `branchK.{G1, F.net.0, F.net.2, G2}` exactly as in dynoNet's reference model.
 
@@ -14,7 +15,7 @@ use std::str::FromStr;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Arch {
-    /// Inverse model, MLP 6N→64→32→2N.
+    /// Inverse model, MLP 6N→64→32→2N (window width W = 6N at k = 1; W→64→32→2N in general).
     Fc,
     /// Inverse model, recurrent: (6N+h)→64→32→2N and (6N+h)→32→h, h = 2N, ReLU between
     /// layers, linear outputs (the new hidden state is the second MLP's output). With biases
@@ -85,7 +86,8 @@ pub enum Layout {
     },
     /// Two Wiener–Hammerstein branches `branchK.{G1, F.net, G2}`, K = 1, 2.
     Dwh {
-        /// Input channels of G1 (6N, or 8N with the FIN's prediction appended).
+        /// Input channels of G1 (the window width W, or W + 2N with the FIN's prediction
+        /// appended: 6N and 8N at k = 1).
         inputs: usize,
         /// Widths of the static block F (G1's outputs first, G2's inputs last).
         f: Vec<usize>,
@@ -160,9 +162,10 @@ impl Arch {
         }
     }
 
-    /// The layer table for `n` joints (input window 6N, output 2N).
-    pub fn layout(self, n: usize) -> Layout {
-        let (i, o) = (6 * n, 2 * n);
+    /// The layer table for `n` joints and `lookahead` future points (input window
+    /// [`crate::window::width`], output 2N).
+    pub fn layout(self, n: usize, lookahead: usize) -> Layout {
+        let (i, o) = (crate::window::width(n, lookahead), 2 * n);
         match self {
             Arch::Fc | Arch::Fin => Layout::Mlp {
                 net: vec![i, H1, H2, o],
@@ -182,14 +185,15 @@ impl Arch {
         }
     }
 
-    /// One-line description of the structure for `n` joints, from [`Arch::layout`].
-    pub fn describe(self, n: usize) -> String {
+    /// One-line description of the structure for `n` joints and `lookahead` future points,
+    /// from [`Arch::layout`].
+    pub fn describe(self, n: usize, lookahead: usize) -> String {
         let role = if self.is_inverse() {
             "inverse model"
         } else {
             "forward model: command -> achieved"
         };
-        let body = match self.layout(n) {
+        let body = match self.layout(n, lookahead) {
             Layout::Mlp { net } => format!("MLP {}", widths(&net)),
             Layout::Rnn { out, hidden } => format!(
                 "RNN h={}: {} and {}",
@@ -231,10 +235,11 @@ impl Arch {
         }
     }
 
-    /// The trainable tensors for `n` joints, in file order (FIN-DWH: without its FIN).
-    pub fn specs(self, n: usize) -> Vec<Spec> {
+    /// The trainable tensors for `n` joints and `lookahead` future points, in file order
+    /// (FIN-DWH: without its FIN).
+    pub fn specs(self, n: usize, lookahead: usize) -> Vec<Spec> {
         let mut s = Vec::new();
-        match self.layout(n) {
+        match self.layout(n, lookahead) {
             Layout::Mlp { net } => mlp("net", &net, &mut s),
             Layout::Rnn { out, hidden } => {
                 mlp("out.net", &out, &mut s);
@@ -252,9 +257,10 @@ impl Arch {
         s
     }
 
-    /// Number of trainable parameters for `n` joints (FIN-DWH: without its frozen FIN).
-    pub fn params_for(self, n: usize) -> usize {
-        self.specs(n)
+    /// Number of trainable parameters for `n` joints and `lookahead` future points (FIN-DWH:
+    /// without its frozen FIN).
+    pub fn params_for(self, n: usize, lookahead: usize) -> usize {
+        self.specs(n, lookahead)
             .iter()
             .map(|s| s.shape.iter().product::<usize>())
             .sum()

@@ -137,9 +137,10 @@ pub fn commands_raw(
     let (t_len, n) = (desired.len(), desired.dof());
     let mut cmd = desired.clone();
     let rows = t_len.saturating_sub(1);
-    let mut windows = vec![0.0; rows * 6 * n];
-    for (t, w) in windows.chunks_exact_mut(6 * n).enumerate() {
-        window(&desired.pos, &desired.vel, &desired.acc, t, w);
+    let mut windows = vec![0.0; rows * net.window_len()];
+    for (t, w) in windows.chunks_exact_mut(net.window_len()).enumerate() {
+        let (pos, vel, acc) = (&desired.pos, &desired.vel, &desired.acc);
+        window(pos, vel, acc, t_len, t, net.lookahead(), w);
     }
     let mut y = vec![0.0; rows * 2 * n];
     // The batched run gives the same numbers as one step per window (tested in deploy).

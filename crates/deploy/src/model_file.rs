@@ -9,26 +9,31 @@
 //! JSON object [`Header`]: `format` = `foresight-model`, `version`, `architecture`, `kind`
 //! (`inverse`: outputs are commands; `forward`: outputs are predicted arm states), `robot`
 //! (name and per-joint limits: position (rad; `null` = unbounded), velocity (rad/s), effort
-//! (N m), acceleration (rad/s², where known)), `joints`, `dt` (s), `normalisation` ([`Norm`]),
-//! `training` ([`TrainInfo`], when trained) and, for FIN-DWH, `fin` (the FIN's normalisation
-//! and training). The object's keys are written in sorted order, so the same model gives the
+//! (N m), acceleration (rad/s², where known)), `joints`, `dt` (s), `lookahead` (the future
+//! points k of the input window, [`crate::window`]; written only when it is not the paper's 1,
+//! and a file without it reads as k = 1), `normalisation` ([`Norm`]), `training`
+//! ([`TrainInfo`], when trained) and, for FIN-DWH, `fin` (the FIN's normalisation, training
+//! and lookahead). The object's keys are written in sorted order, so the same model gives the
 //! same bytes. Files of format 2 (before the robot and the single entry) are refused with
 //! their version named.
 //!
 //! A network's output is a *residual*: the physical output is the input window's next point
 //! `[θ(t+1), θ̇(t+1)]` plus the destandardised network output (see [`crate::window`]).
 //!
-//! **FIN-DWH wiring**, exactly: the window x (6N) is standardised with `normalisation`'s input
-//! statistics, giving x̂. The FIN gets x̂ restandardised into its own statistics,
+//! **FIN-DWH wiring**, exactly: the window x (W = 3N(k + 1) values, 6N at k = 1) is
+//! standardised with `normalisation`'s input statistics, giving x̂. The FIN, whose own lookahead
+//! k_f is at most k, gets the first W_f = 3N(k_f + 1) values of x̂ (the window it was trained
+//! on) restandardised into its own statistics,
 //! x̂_f = x̂ · s_in / s_in,fin + (m_in − m_in,fin) / s_in,fin, and its raw (standardised,
 //! residual) output ŷ_f (2N) is appended without the skip connection: the DWH branches read
-//! concat(x̂, ŷ_f) (8N channels). The DWH output ŷ (2N) is destandardised with
+//! concat(x̂, ŷ_f) (W + 2N channels, 8N at k = 1). The DWH output ŷ (2N) is destandardised with
 //! `normalisation`'s output statistics and added to x's next point.
 
 use crate::arch::{Arch, FIN_PREFIX};
 use crate::error::DeployError;
 use crate::norm::Norm;
 use crate::params::{Param, Params};
+use crate::window::check_lookahead;
 use record::tensors;
 use robot::JointLimit;
 use safetensors::tensor::Dtype;
@@ -82,6 +87,8 @@ pub struct ModelFile {
     pub joints: Vec<String>,
     /// Sample period the model was trained at (s).
     pub dt: f64,
+    /// Future points k in the input window (at least 1; the paper's 1), see [`crate::window`].
+    pub lookahead: usize,
     /// Input/output standardisation.
     pub norm: Norm,
     /// The architecture's tensors, in [`Arch::specs`] order (names without prefix).
@@ -97,6 +104,17 @@ pub struct ModelFile {
 struct FinHeader {
     normalisation: Norm,
     training: Option<TrainInfo>,
+    #[serde(default = "paper_lookahead", skip_serializing_if = "is_paper_lookahead")]
+    lookahead: usize,
+}
+
+/// The paper's lookahead, k = 1: what a file without `lookahead` means.
+fn paper_lookahead() -> usize {
+    1
+}
+
+fn is_paper_lookahead(k: &usize) -> bool {
+    *k == paper_lookahead()
 }
 
 /// The metadata object of a model file (module docs).
@@ -109,6 +127,8 @@ struct Header {
     robot: RobotInfo,
     joints: Vec<String>,
     dt: f64,
+    #[serde(default = "paper_lookahead", skip_serializing_if = "is_paper_lookahead")]
+    lookahead: usize,
     normalisation: Norm,
     training: Option<TrainInfo>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -142,11 +162,13 @@ impl ModelFile {
             robot: self.robot.clone(),
             joints: self.joints.clone(),
             dt: self.dt,
+            lookahead: self.lookahead,
             normalisation: self.norm.clone(),
             training: self.train.clone(),
             fin: self.fin.as_ref().map(|f| FinHeader {
                 normalisation: f.norm.clone(),
                 training: f.train.clone(),
+                lookahead: f.lookahead,
             }),
         };
         let header = serde_json::to_value(&header).expect("plain data serialises");
@@ -214,6 +236,9 @@ impl ModelFile {
                 ),
             ));
         }
+        for k in std::iter::once(h.lookahead).chain(h.fin.as_ref().map(|f| f.lookahead)) {
+            check_lookahead(k).map_err(|what| bad(path, what))?;
+        }
         let mut all = Params::default();
         for (name, view) in st.tensors() {
             if view.dtype() != Dtype::F32 {
@@ -231,7 +256,9 @@ impl ModelFile {
         let n = h.joints.len();
         let param = |e: DeployError| bad(path, e.to_string());
         let mut fin_params = all.take_prefixed(FIN_PREFIX);
-        let params = all.take(&h.architecture.specs(n)).map_err(param)?;
+        let params = all
+            .take(&h.architecture.specs(n, h.lookahead))
+            .map_err(param)?;
         if let Some(extra) = all.list.first() {
             return Err(bad(
                 path,
@@ -247,8 +274,11 @@ impl ModelFile {
                 robot: h.robot.clone(),
                 joints: h.joints.clone(),
                 dt: h.dt,
+                lookahead: f.lookahead,
                 norm: f.normalisation,
-                params: fin_params.take(&Arch::Fin.specs(n)).map_err(param)?,
+                params: fin_params
+                    .take(&Arch::Fin.specs(n, f.lookahead))
+                    .map_err(param)?,
                 fin: None,
                 train: f.training,
             })),
@@ -260,6 +290,7 @@ impl ModelFile {
             robot: h.robot,
             joints: h.joints,
             dt: h.dt,
+            lookahead: h.lookahead,
             norm: h.normalisation,
             params,
             fin,
@@ -301,9 +332,12 @@ impl ModelFile {
         if n == 0 {
             return Err(param("joints", "no joints".into()));
         }
+        let k = self.lookahead;
+        check_lookahead(k).map_err(|what| param("lookahead", what))?;
+        let w = crate::window::width(n, k);
         let sizes = [
-            ("in_mean", self.norm.in_mean.len(), 6 * n),
-            ("in_std", self.norm.in_std.len(), 6 * n),
+            ("in_mean", self.norm.in_mean.len(), w),
+            ("in_std", self.norm.in_std.len(), w),
             ("out_mean", self.norm.out_mean.len(), 2 * n),
             ("out_std", self.norm.out_std.len(), 2 * n),
         ];
@@ -311,7 +345,7 @@ impl ModelFile {
             if got != want {
                 return Err(param(
                     &format!("normalisation.{what}"),
-                    format!("{got} channels for {n} joints, expected {want}"),
+                    format!("{got} channels for {n} joints and lookahead {k}, expected {want}"),
                 ));
             }
         }
@@ -356,13 +390,21 @@ impl ModelFile {
                 ));
             }
         }
-        self.params.check(&self.arch.specs(self.joints.len()))?;
+        self.params
+            .check(&self.arch.specs(self.joints.len(), self.lookahead))?;
         match (&self.fin, self.arch) {
-            (Some(f), Arch::FinDwh) if f.arch == Arch::Fin && f.joints == self.joints => f.check(),
+            (Some(f), Arch::FinDwh)
+                if f.arch == Arch::Fin && f.joints == self.joints && f.lookahead <= k =>
+            {
+                f.check()
+            }
             (None, a) if a != Arch::FinDwh => Ok(()),
             _ => Err(param(
                 FIN_PREFIX,
-                "FIN-DWH needs a FIN over the same joints; other models have none".into(),
+                format!(
+                    "FIN-DWH needs a FIN over the same joints with a lookahead of at most its \
+                     own {k}; other models have none"
+                ),
             )),
         }
     }

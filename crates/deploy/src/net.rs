@@ -7,8 +7,9 @@
 //!
 //! Streaming: [`Net::reset`] puts a workspace at rest (zero LTI state and RNN hidden state, as
 //! at the start of every training sequence), then each [`Net::step`] consumes the window
-//! `[θ(t), θ̇(t), θ̈(t), θ(t+1), θ̇(t+1), θ̈(t+1)]` and returns `[θ(t+1), θ̇(t+1)]`, so a
-//! control loop can feed one window per tick. [`Net::run`] is reset + the same computation over
+//! `[x(t), x(t+1), …, x(t+k)]`, x = `[θ, θ̇, θ̈]` ([`crate::window`]; k = [`Net::lookahead`], 1
+//! for the paper's models) and returns `[θ(t+1), θ̇(t+1)]`, so a control loop can feed one
+//! window per tick. [`Net::run`] is reset + the same computation over
 //! the whole sequence.
 //!
 //! Speed: [`Net::run`] takes the windows [`BLOCK`] at a time. The layers without state (the
@@ -24,7 +25,7 @@ use crate::error::DeployError;
 use crate::model_file::ModelFile;
 use crate::norm::Norm;
 use crate::params::Params;
-use crate::window::NEXT;
+use crate::window::{width, NEXT};
 
 /// Outputs computed together in registers.
 const LANES: usize = 16;
@@ -418,7 +419,8 @@ enum Body {
         hidden: Mlp,
     },
     Dwh {
-        /// FIN-DWH only: the FIN and the map from this model's standardised input to FIN's.
+        /// FIN-DWH only: the FIN and the map (scale, shift) from the first values of this
+        /// model's standardised input, as many as the FIN's window has, to FIN's.
         fin: Option<(Mlp, Vec<f32>, Vec<f32>)>,
         branches: Box<[Branch; 2]>,
     },
@@ -429,6 +431,8 @@ enum Body {
 pub struct Net {
     arch: Arch,
     n: usize,
+    /// Future points in the window (k).
+    lookahead: usize,
     dt: f64,
     joints: Vec<String>,
     norm: Norm,
@@ -451,10 +455,11 @@ struct BranchWs {
 /// windows deep.
 #[derive(Clone, Debug)]
 pub struct Workspace {
-    /// Standardised inputs, rows of 8N (and, for FIN-DWH / RNN, the appended FIN output /
-    /// hidden state after the first 6N).
+    /// Standardised inputs, rows of W + 2N for a window of W values (and, for FIN-DWH / RNN,
+    /// the appended FIN output / hidden state after the first W).
     x: Vec<f32>,
-    /// FIN-DWH: the inputs mapped into FIN's standardisation, rows of 6N.
+    /// FIN-DWH: the first values of the inputs mapped into FIN's standardisation, rows of the
+    /// FIN's window width.
     xf: Vec<f32>,
     /// Standardised outputs, rows of 2N.
     y: Vec<f32>,
@@ -511,7 +516,7 @@ impl Net {
                 .map(|(prefix, w)| Mlp::new(p, &prefix, w))
                 .collect()
         };
-        let layout = m.arch.layout(n);
+        let layout = m.arch.layout(n, m.lookahead);
         let body = match &layout {
             Layout::Mlp { .. } => Body::Mlp(mlp(&m.params, &layout)?.remove(0)),
             Layout::Rnn { .. } => {
@@ -526,7 +531,7 @@ impl Net {
                 let fin = match m.fin.as_deref() {
                     Some(fm) => {
                         let (scale, shift) = m.norm.input_map_into(&fm.norm);
-                        let fl = fm.arch.layout(n);
+                        let fl = fm.arch.layout(n, fm.lookahead);
                         Some((
                             mlp(&fm.params, &fl)?.remove(0),
                             scale.iter().map(|&v| v as f32).collect(),
@@ -544,6 +549,7 @@ impl Net {
         Ok(Net {
             arch: m.arch,
             n,
+            lookahead: m.lookahead,
             dt: m.dt,
             joints: m.joints.clone(),
             norm: m.norm.clone(),
@@ -567,12 +573,27 @@ impl Net {
         self.dt
     }
 
+    /// Future points k in the window: the command for t + 1 needs the desired points up to
+    /// t + k ([`crate::window`]).
+    pub fn lookahead(&self) -> usize {
+        self.lookahead
+    }
+
+    /// Values in one window, 3N(k + 1) ([`crate::window::width`]).
+    pub fn window_len(&self) -> usize {
+        width(self.n, self.lookahead)
+    }
+
     /// A workspace at rest for this network.
     pub fn workspace(&self) -> Workspace {
-        let (i, o) = (6 * self.n, 2 * self.n);
+        let (i, o) = (self.window_len(), 2 * self.n);
+        let fi = match &self.body {
+            Body::Dwh { fin: Some((_, scale, _)), .. } => scale.len(),
+            _ => 0,
+        };
         let mut ws = Workspace {
             x: vec![0f32; BLOCK * (i + o)],
-            xf: vec![0f32; BLOCK * i],
+            xf: vec![0f32; BLOCK * fi],
             y: vec![0f32; BLOCK * o],
             mlp: Vec::new(),
             hidden: Vec::new(),
@@ -616,7 +637,7 @@ impl Net {
         }
     }
 
-    /// One step: the 6N-element window (physical units) → [θ(t+1), θ̇(t+1)] into `out` (2N):
+    /// One step: the window of [`Net::window_len`] values (physical units) → [θ(t+1), θ̇(t+1)] into `out` (2N):
     /// the window's own next point plus the model's residual (see [`crate::window`]).
     /// Errors on wrong lengths or a non-finite input or output; never allocates, except for
     /// the message of an error ([`Net::step_rt`] does not even then).
@@ -638,7 +659,7 @@ impl Net {
         window: &[f64],
         out: &mut [f64],
     ) -> Result<(), StepFault> {
-        let (i, o) = (6 * self.n, 2 * self.n);
+        let (i, o) = (self.window_len(), 2 * self.n);
         if window.len() != i || out.len() != o {
             return Err(StepFault::Length {
                 window: window.len(),
@@ -650,12 +671,12 @@ impl Net {
         self.block(ws, window, out)
     }
 
-    /// Up to [`BLOCK`] whole windows (row-major, 6N each; one at a time for the RNN, whose
+    /// Up to [`BLOCK`] whole windows (row-major, [`Net::window_len`] each; one at a time for the RNN, whose
     /// hidden state is the input of its next step) → their outputs (2N each), continuing from
     /// the state in `ws`. As if stepped one by one: the windows before a non-finite one are
     /// computed, and the first fault in time order is returned (row = window in the block).
     fn block(&self, ws: &mut Workspace, windows: &[f64], out: &mut [f64]) -> Result<(), StepFault> {
-        let (n, i, o) = (self.n, 6 * self.n, 2 * self.n);
+        let (n, i, o) = (self.n, self.window_len(), 2 * self.n);
         let bad_input = windows.iter().position(|v| !v.is_finite());
         let rows = bad_input.map_or(windows.len(), |k| k - k % i) / i;
         for (x, w) in
@@ -736,7 +757,7 @@ impl Net {
 
     #[inline(always)]
     fn forward_portable(&self, ws: &mut Workspace, rows: usize) {
-        let (n, i, o) = (self.n, 6 * self.n, 2 * self.n);
+        let (n, i, o) = (self.n, self.window_len(), 2 * self.n);
         let xs = i + o;
         match &self.body {
             Body::Mlp(m) => {
@@ -752,9 +773,10 @@ impl Net {
             }
             Body::Dwh { fin, branches } => {
                 let width = if let Some((f, scale, shift)) = fin {
+                    let fi = scale.len();
                     for (xf, x) in ws
                         .xf
-                        .chunks_exact_mut(i)
+                        .chunks_exact_mut(fi)
                         .zip(ws.x.chunks_exact(xs))
                         .take(rows)
                     {
@@ -762,7 +784,7 @@ impl Net {
                             *xf = x * s + c;
                         }
                     }
-                    let y = f.apply(&ws.xf, i, rows, &mut ws.mlp);
+                    let y = f.apply(&ws.xf, fi, rows, &mut ws.mlp);
                     copy_rows(y, f.np(), &mut ws.x[i..], xs, o, rows);
                     i + o
                 } else {
@@ -779,7 +801,7 @@ impl Net {
         }
     }
 
-    /// A whole sequence from rest: `windows` (T × 6N, row-major) → `out` (T × 2N), the same
+    /// A whole sequence from rest: `windows` (T × [`Net::window_len`], row-major) → `out` (T × 2N), the same
     /// numbers as [`Net::reset`] and one [`Net::step`] per window, computed [`BLOCK`] windows
     /// at a time.
     pub fn run(
@@ -788,7 +810,7 @@ impl Net {
         windows: &[f64],
         out: &mut [f64],
     ) -> Result<(), DeployError> {
-        let (i, o) = (6 * self.n, 2 * self.n);
+        let (i, o) = (self.window_len(), 2 * self.n);
         if !windows.len().is_multiple_of(i) || out.len() != windows.len() / i * o {
             return Err(DeployError::Data(format!(
                 "run: {} window values and {} output values do not make rows of {i} and {o}",
@@ -833,10 +855,22 @@ pub enum StepFault {
         window: usize,
         /// Output values given.
         out: usize,
-        /// Window values the model needs (6N).
+        /// Window values the model needs (3N(k + 1), [`crate::window::width`]).
         need_window: usize,
         /// Output values the model gives (2N).
         need_out: usize,
+    },
+    /// [`crate::stream::fill_window`] was handed a number of desired points that does not fill
+    /// the window (the model's window holds the point t and its k future points).
+    #[error(
+        "step: {got} desired points do not fill a window of {values} values (3N per point: t \
+         and the lookahead after it)"
+    )]
+    Points {
+        /// Points given.
+        got: usize,
+        /// Values in the window (3N(k + 1)).
+        values: usize,
     },
     /// A sample handed to [`crate::stream::fill_window`] has the wrong number of joints.
     #[error("step: a sample of {got} values; the model has {need} joints")]
@@ -864,7 +898,9 @@ pub enum StepFault {
 impl From<StepFault> for DeployError {
     fn from(f: StepFault) -> DeployError {
         match f {
-            StepFault::Length { .. } | StepFault::Joints { .. } => DeployError::Data(f.to_string()),
+            StepFault::Length { .. } | StepFault::Points { .. } | StepFault::Joints { .. } => {
+                DeployError::Data(f.to_string())
+            }
             StepFault::NonFinite { output, row, col } => DeployError::NonFinite {
                 what: if output {
                     "model output"

@@ -3,8 +3,8 @@
 //!
 //! A [`Stepper`] owns a [`Net`], its [`Workspace`] and the joint limits, so a controller thread
 //! holds everything it needs. Each [`Stepper::step`] takes the window at t (the desired points t
-//! and t + 1, laid out as in [`crate::window`]; [`fill_window`] builds it) and writes the command
-//! for t + 1, `[θ (rad) ×N, θ̇ (rad/s) ×N]`, clamped into the joint limits by the rule
+//! to t + k, k = [`Stepper::lookahead`], laid out as in [`crate::window`]; [`fill_window`] builds
+//! it) and writes the command for t + 1, `[θ (rad) ×N, θ̇ (rad/s) ×N]`, clamped into the joint limits by the rule
 //! [`crate::feedforward()`] applies ([`clamp_command`]). A step allocates nothing, takes no lock
 //! and does not panic, whatever its input: its error is a plain [`StepFault`].
 //!
@@ -15,6 +15,12 @@
 //! At a trajectory's start, call [`Stepper::reset`] and send the desired first point itself;
 //! after its last point, hold the desired goal, whose integral action the inner controller needs
 //! to settle exactly there (see [`crate::feedforward`]).
+//!
+//! **Lookahead.** A model with lookahead k needs the desired points up to t + k before it can
+//! emit the command for t + 1: the planner must run k points ahead of the stream (the paper's
+//! models, k = 1, need only the next point). Past the trajectory's end, pass the final point
+//! again for every point beyond it, as [`crate::window`] and training do; the commands are then
+//! those of [`crate::commands_raw`] (tested).
 
 use crate::error::DeployError;
 use crate::feedforward::ClampReport;
@@ -33,12 +39,20 @@ pub struct Sample<'a> {
     pub acc: &'a [f64],
 }
 
-/// Writes the 6N-element window `[θ(t), θ̇(t), θ̈(t), θ(t+1), θ̇(t+1), θ̈(t+1)]` from the samples
-/// at t (`now`) and t + 1 (`next`), N = `window.len() / 6`. Allocates nothing.
-pub fn fill_window(now: &Sample, next: &Sample, window: &mut [f64]) -> Result<(), StepFault> {
-    let n = window.len() / 6;
-    let parts = [now.pos, now.vel, now.acc, next.pos, next.vel, next.acc];
-    if let Some(bad) = parts.iter().find(|p| p.len() != n) {
+/// Writes the window `[x(t), x(t+1), …, x(t+k)]`, x = `[θ, θ̇, θ̈]`, from the desired samples
+/// `points` at t, t + 1, …, t + k (k + 1 of them; `[now, next]` for the paper's k = 1), with
+/// N = `window.len() / (3 · points.len())`. Allocates nothing.
+pub fn fill_window(points: &[Sample], window: &mut [f64]) -> Result<(), StepFault> {
+    let fault = StepFault::Points {
+        got: points.len(),
+        values: window.len(),
+    };
+    if points.is_empty() || !window.len().is_multiple_of(3 * points.len()) {
+        return Err(fault);
+    }
+    let n = window.len() / (3 * points.len());
+    let parts = points.iter().flat_map(|p| [p.pos, p.vel, p.acc]);
+    if let Some(bad) = parts.clone().find(|p| p.len() != n) {
         return Err(StepFault::Joints {
             got: bad.len(),
             need: n,
@@ -118,9 +132,9 @@ impl Stepper {
         }
         Ok(Stepper {
             ws: net.workspace(),
+            window: vec![0.0; net.window_len()],
             net,
             limits,
-            window: vec![0.0; 6 * n],
             pos_clamped: vec![0; n],
             vel_clamped: vec![0; n],
         })
@@ -141,9 +155,15 @@ impl Stepper {
         &self.limits
     }
 
-    /// Values in one window (6N).
+    /// Values in one window, 3N(k + 1) (6N for k = 1).
     pub fn window_len(&self) -> usize {
         self.window.len()
+    }
+
+    /// Future points k each window holds after t: [`Stepper::step_samples`] takes k + 1
+    /// desired points, and the command for t + 1 needs the desired point t + k (module docs).
+    pub fn lookahead(&self) -> usize {
+        self.net.lookahead()
     }
 
     /// Values in one command (2N).
@@ -158,7 +178,7 @@ impl Stepper {
         self.vel_clamped.fill(0);
     }
 
-    /// One tick: the window at t (6N values) → the command for t + 1 in `cmd` (2N values:
+    /// One tick: the window at t ([`Stepper::window_len`] values) → the command for t + 1 in `cmd` (2N values:
     /// positions (rad), then velocities (rad/s)), clamped into the limits. On a fault nothing
     /// is written to `cmd` that should be sent, and a non-finite window leaves the state as it
     /// was.
@@ -176,15 +196,17 @@ impl Stepper {
         Ok(clamped)
     }
 
-    /// [`Stepper::step`] from the desired samples at t and t + 1 (N values each).
-    pub fn step_samples(
-        &mut self,
-        now: &Sample,
-        next: &Sample,
-        cmd: &mut [f64],
-    ) -> Result<Clamped, StepFault> {
+    /// [`Stepper::step`] from the desired samples at t, t + 1, …, t + k (k + 1 of them, N
+    /// values each; `[now, next]` for k = 1).
+    pub fn step_samples(&mut self, points: &[Sample], cmd: &mut [f64]) -> Result<Clamped, StepFault> {
+        if points.len() != self.lookahead() + 1 {
+            return Err(StepFault::Points {
+                got: points.len(),
+                values: self.window.len(),
+            });
+        }
         let mut window = std::mem::take(&mut self.window);
-        let result = fill_window(now, next, &mut window).and_then(|()| self.step(&window, cmd));
+        let result = fill_window(points, &mut window).and_then(|()| self.step(&window, cmd));
         self.window = window;
         result
     }

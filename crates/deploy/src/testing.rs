@@ -22,12 +22,20 @@ fn values(seed: u64, count: usize, bound: f32) -> Vec<f32> {
         .collect()
 }
 
-/// A model of `arch` over `n` joints with unit standardisation and seeded weights.
+/// A model of `arch` over `n` joints with the paper's window (lookahead 1), unit
+/// standardisation and seeded weights.
 pub fn model(arch: Arch, n: usize, seed: u64) -> ModelFile {
+    model_looking_ahead(arch, n, 1, seed)
+}
+
+/// [`model`] with `lookahead` future points in its window; a FIN-DWH's FIN keeps the paper's
+/// window (it reads the first 6N values).
+pub fn model_looking_ahead(arch: Arch, n: usize, lookahead: usize, seed: u64) -> ModelFile {
     let unit = |k: usize| (vec![0.0; k], vec![1.0; k]);
-    let ((in_mean, in_std), (out_mean, out_std)) = (unit(6 * n), unit(2 * n));
+    let w = crate::window::width(n, lookahead);
+    let ((in_mean, in_std), (out_mean, out_std)) = (unit(w), unit(2 * n));
     let list = arch
-        .specs(n)
+        .specs(n, lookahead)
         .into_iter()
         .enumerate()
         .map(|(k, s)| {
@@ -60,6 +68,7 @@ pub fn model(arch: Arch, n: usize, seed: u64) -> ModelFile {
         },
         joints,
         dt: 0.05,
+        lookahead,
         norm: Norm {
             in_mean,
             in_std,

@@ -73,7 +73,7 @@ fn windows(d: &Trajectory) -> Vec<Vec<f64>> {
     (0..d.len() - 1)
         .map(|t| {
             let mut w = vec![0.0; 42];
-            window(&d.pos, &d.vel, &d.acc, t, &mut w);
+            window(&d.pos, &d.vel, &d.acc, d.len(), t, 1, &mut w);
             w
         })
         .collect()
@@ -260,11 +260,11 @@ fn a_step_never_allocates_even_when_it_fails() {
             for w in &w {
                 clamped += s.step(w, &mut cmd).map_or(0, |c| c.total());
             }
-            clamped += s.step_samples(&now, &next, &mut cmd).unwrap().total();
+            clamped += s.step_samples(&[now, next], &mut cmd).unwrap().total();
         }
         faults.push(s.step(&bad, &mut cmd).unwrap_err());
         faults.push(s.step(&w[0][..41], &mut cmd).unwrap_err());
-        faults.push(s.step_samples(&now, &short, &mut cmd).unwrap_err());
+        faults.push(s.step_samples(&[now, short], &mut cmd).unwrap_err());
     });
     assert_eq!(n, 0, "allocator calls during streaming");
     // The counter does see allocations.
@@ -303,9 +303,9 @@ fn fill_window_lays_out_the_training_window() {
     let (p1, v1, a1) = (row(&d.pos, 2), row(&d.vel, 2), row(&d.acc, 2));
     let mut w = vec![0.0; 42];
     let sample = |pos, vel, acc| Sample { pos, vel, acc };
-    fill_window(&sample(&p0, &v0, &a0), &sample(&p1, &v1, &a1), &mut w).unwrap();
+    fill_window(&[sample(&p0, &v0, &a0), sample(&p1, &v1, &a1)], &mut w).unwrap();
     let mut want = vec![0.0; 42];
-    window(&d.pos, &d.vel, &d.acc, 1, &mut want);
+    window(&d.pos, &d.vel, &d.acc, d.len(), 1, 1, &mut want);
     assert_eq!(w, want);
 }
 

@@ -20,7 +20,7 @@ pub fn model(arch: Arch, limits: &[JointLimit], weight: f32, rng: &mut Rng) -> M
     };
     let ((in_mean, in_std), (out_mean, out_std)) = (stats(6 * n), stats(2 * n));
     let list = arch
-        .specs(n)
+        .specs(n, 1)
         .into_iter()
         .map(|s| {
             let bound = if s.name.ends_with("_coeff") {
@@ -47,6 +47,7 @@ pub fn model(arch: Arch, limits: &[JointLimit], weight: f32, rng: &mut Rng) -> M
         },
         joints: (0..n).map(|j| format!("j{j}")).collect(),
         dt: 0.05,
+        lookahead: 1,
         norm: Norm {
             in_mean,
             in_std,
