@@ -88,7 +88,10 @@ class Stream:
         """The clamps since the last reset (``filter_window`` 0)."""
     @property
     def window_len(self) -> int:
-        """Values in one window (6N)."""
+        """Values in one window: 3N(k + 1) for a model looking k points ahead (6N for k = 1)."""
+    @property
+    def lookahead(self) -> int:
+        """Future desired points k in the window: the command for t + 1 needs the point t + k."""
     @property
     def command_len(self) -> int:
         """Values in one command (2N)."""

@@ -223,7 +223,7 @@ struct Stream {
 
 #[pymethods]
 impl Stream {
-    /// The 6N-element window at t → the command for t + 1 (2N values: positions (rad), then
+    /// The window at t (`window_len` values; 6N for the paper's lookahead 1) → the command for t + 1 (2N values: positions (rad), then
     /// velocities (rad/s)), clamped into the model's joint limits.
     fn step<'py>(
         &mut self,
@@ -249,10 +249,17 @@ impl Stream {
         report_dict(py, &self.stepper.report())
     }
 
-    /// Values in one window (6N).
+    /// Values in one window: 3N(k + 1) for a model looking k points ahead (6N for the
+    /// paper's k = 1).
     #[getter]
     fn window_len(&self) -> usize {
         self.stepper.window_len()
+    }
+
+    /// Future desired points k in the window: the command for t + 1 needs the point t + k.
+    #[getter]
+    fn lookahead(&self) -> usize {
+        self.stepper.lookahead()
     }
 
     /// Values in one command (2N).
@@ -299,7 +306,7 @@ fn window<'py>(
         vel: &v1,
         acc: &a1,
     };
-    fill_window(&now, &next, &mut w).map_err(fault_err)?;
+    fill_window(&[now, next], &mut w).map_err(fault_err)?;
     Ok(w.into_pyarray(py))
 }
 

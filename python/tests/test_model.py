@@ -104,7 +104,7 @@ def test_a_stream_gives_the_raw_commands_clamped_and_restarts(model_path):
     pos, vel, acc = desired()
     raw_p, raw_v, _ = m.feedforward(pos, vel, acc, raw=True)
     s = m.stream()
-    assert (s.window_len, s.command_len) == (42, 14)
+    assert (s.window_len, s.command_len, s.lookahead) == (42, 14, 1)
     for _ in range(2):
         s.reset()
         got = np.array(

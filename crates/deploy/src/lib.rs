@@ -9,7 +9,8 @@
 //!   [`Net::step`] for streaming or a whole trajectory with [`Net::run`];
 //! - [`feedforward()`] ([`feedforward`]): desired trajectory → commands, with the
 //!   Savitzky–Golay filter, the goal blend and the joint limits;
-//! - [`window`]: the 6N-element input window shared with training;
+//! - [`window`]: the input window of the point t and the k points after it (6N values for the
+//!   paper's k = 1), shared with training;
 //! - [`Stepper`] ([`stream`]): one window in, one clamped command out, for a real-time loop
 //!   (no allocation, no lock, no panic).
 

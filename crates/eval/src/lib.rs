@@ -28,14 +28,14 @@ mod stat;
 pub use error::EvalError;
 pub use experiments::examples::{EefPaths, ExampleData, JointSeries, PregraspTrace};
 pub use experiments::{
-    examples, main_table, payload_table, pregrasp, run_all, speed_sweep, Methods, PregraspGeometry,
-    Progress, Scale, Setup,
+    examples, lookahead_study, main_table, payload_table, pregrasp, run_all, speed_sweep,
+    LookaheadEpoch, Methods, PregraspGeometry, Progress, Scale, Setup,
 };
 pub use geometry::OrientedBox;
 pub use report::{write_report, REPORT_MD, RESULTS_JSON};
 pub use results::{
-    Improvement, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results, RunInfo,
-    SpeedRow,
+    Improvement, LookaheadRow, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results,
+    RunInfo, SpeedRow,
 };
 pub use schedule::{train_all, Learned, Trained};
 pub use simulate::{simulate, Metrics, Simulated};

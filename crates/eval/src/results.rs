@@ -146,6 +146,23 @@ pub struct Results {
     pub payload: Vec<PayloadRow>,
     pub speed_sweep: Vec<SpeedRow>,
     pub pregrasp: Option<PregraspSummary>,
+    /// The lookahead study (`experiments::lookahead`), when run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lookahead: Option<Vec<LookaheadRow>>,
+}
+
+/// One method with one lookahead k in the lookahead study.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LookaheadRow {
+    /// Future desired points in the window (the paper's 1).
+    pub lookahead: usize,
+    /// `dwh` or `fin_dwh`.
+    pub method: String,
+    /// Trainable parameters (FIN-DWH: without its frozen FIN).
+    pub params: usize,
+    /// The four metrics, the feed-forward runtime per trajectory and the improvement over the
+    /// baseline on the same motions.
+    pub summary: MethodSummary,
 }
 
 /// Walks a value and reports the path of the first non-finite number.
@@ -227,6 +244,20 @@ impl Finite for SpeedRow {
     }
 }
 
+impl Finite for LookaheadRow {
+    fn check(&self, path: &str) -> Result<(), EvalError> {
+        check_fields!(self, path, summary)
+    }
+}
+
+impl<T: Finite> Finite for Vec<T> {
+    fn check(&self, path: &str) -> Result<(), EvalError> {
+        self.iter()
+            .enumerate()
+            .try_for_each(|(i, v)| v.check(&format!("{path}[{i}]")))
+    }
+}
+
 impl Finite for PregraspTrial {
     fn check(&self, path: &str) -> Result<(), EvalError> {
         check_fields!(
@@ -273,6 +304,7 @@ impl Results {
         for (i, r) in self.speed_sweep.iter().enumerate() {
             r.check(&format!("speed_sweep[{i}]"))?;
         }
-        self.pregrasp.check("pregrasp")
+        self.pregrasp.check("pregrasp")?;
+        self.lookahead.check("lookahead")
     }
 }

@@ -108,7 +108,7 @@ fn identity_fc(joints: Vec<String>, dt: f64) -> deploy::ModelFile {
     let (i, o) = (6 * n, 2 * n);
     // Models predict a residual over the window's next point, so all-zero weights command
     // the desired trajectory itself.
-    let mut params = learn::init::init(&deploy::Arch::Fc.specs(n), 0);
+    let mut params = learn::init::init(&deploy::Arch::Fc.specs(n, 1), 0);
     for p in &mut params.list {
         p.data.iter_mut().for_each(|v| *v = 0.0);
     }
@@ -121,6 +121,7 @@ fn identity_fc(joints: Vec<String>, dt: f64) -> deploy::ModelFile {
         },
         joints,
         dt,
+        lookahead: 1,
         norm: deploy::Norm {
             in_mean: vec![0.0; i],
             in_std: vec![1.0; i],

@@ -121,6 +121,7 @@ fn synthetic() -> Results {
             fin_dwh_clearance_cm: st(0.5, 0.3),
             per_trial: vec![trial.clone(), trial],
         }),
+        lookahead: None,
     }
 }
 
@@ -474,4 +475,58 @@ fn calibration_table_brackets_the_papers_values_without_padding_inside() {
         "{position}"
     );
     assert!(!table.contains(" )"), "padding inside brackets:\n{table}");
+}
+
+#[test]
+fn the_lookahead_table_renders_its_rows_and_old_results_load_without_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut results = synthetic();
+    let row = |k: usize, method: &str, f: f64| eval::LookaheadRow {
+        lookahead: k,
+        method: method.into(),
+        params: 1000 + k,
+        summary: method_summary_with_improvement(f),
+    };
+    results.lookahead = Some(vec![row(1, "dwh", 0.8), row(5, "fin_dwh", 0.5)]);
+    write_report(dir.path(), &results, None).unwrap();
+    let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
+    assert!(md.contains("### Lookahead windows"), "{md}");
+    // k, name, parameters, then the position cell with its improvement over the baseline.
+    assert!(md.contains("| 1 | DWH | 1001 | 0.0552±0.0048 (+20%) |"), "{md}");
+    assert!(md.contains("| 5 | FIN-DWH | 1005 | 0.0345±0.0030 (+50%) |"), "{md}");
+    let json = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
+    let back: Results = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, results);
+    // A NaN in the study is named by its path.
+    results.lookahead.as_mut().unwrap()[1].summary.vel.mean = f64::NAN;
+    match results.check_finite() {
+        Err(EvalError::NonFinite { field, .. }) => {
+            assert_eq!(field, "lookahead[1].summary.vel.mean")
+        }
+        other => panic!("expected NonFinite, got {other:?}"),
+    }
+    // Without the study: no key in results.json, no section, and a file without it loads.
+    let results = synthetic();
+    let json = serde_json::to_string(&results).unwrap();
+    assert!(!json.contains("lookahead"));
+    assert_eq!(serde_json::from_str::<Results>(&json).unwrap(), results);
+    write_report(dir.path(), &results, None).unwrap();
+    let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
+    assert!(!md.contains("Lookahead"));
+}
+
+/// [`method`] at `f` times the baseline, with its improvement over the baseline (f = 1).
+fn method_summary_with_improvement(f: f64) -> MethodSummary {
+    let [pos, vel, eef_cm, extra_s] = [0.069, 0.325, 2.981, 0.75].map(|b: f64| {
+        Some(eval::improvement_pct(b, b * f).unwrap())
+    });
+    MethodSummary {
+        improvement_pct: Some(Improvement {
+            pos,
+            vel,
+            eef_cm,
+            extra_s,
+        }),
+        ..method(f, Some(2e-4))
+    }
 }

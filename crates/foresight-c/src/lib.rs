@@ -10,8 +10,9 @@
 //!   model's dt) into command positions and velocities, with the same filter, goal blend and
 //!   joint limits as the `foresight feedforward` command, or raw.
 //! - Streaming: [`fs_stepper_new`] gives a stepper owning a copy of the network;
-//!   [`fs_stepper_step`] (a 6N window) or [`fs_stepper_step_samples`] (the desired samples at t
-//!   and t + 1) writes the clamped command for t + 1; [`fs_stepper_reset`] starts a new
+//!   [`fs_stepper_step`] (a window of 3N(k + 1) values, 6N for the paper's lookahead k = 1)
+//!   or [`fs_stepper_step_samples`] (the desired samples at t and t + 1; k = 1 models only,
+//!   others refuse it with `FS_ERR_SIZE`) writes the clamped command for t + 1; [`fs_stepper_reset`] starts a new
 //!   trajectory; [`fs_stepper_free`] releases it. A step allocates nothing, takes no lock and
 //!   does not unwind into C, on success and on failure alike (tested with a counting
 //!   allocator), so it may run in a real-time thread.
@@ -111,7 +112,9 @@ impl From<DeployError> for Failure {
 
 fn fault_code(f: StepFault) -> i32 {
     match f {
-        StepFault::Length { .. } | StepFault::Joints { .. } => FS_ERR_SIZE,
+        StepFault::Length { .. } | StepFault::Points { .. } | StepFault::Joints { .. } => {
+            FS_ERR_SIZE
+        }
         StepFault::NonFinite { .. } => FS_ERR_NON_FINITE,
     }
 }
@@ -428,8 +431,9 @@ pub unsafe extern "C" fn fs_stepper_new(model: *const FsModel, out: *mut *mut Fs
     })
 }
 
-/// One tick: the window at t (`window_len` = 6N values: θ(t), θ̇(t), θ̈(t), θ(t+1), θ̇(t+1),
-/// θ̈(t+1), N joints each; rad, rad/s, rad/s²) → the command for t + 1 in `cmd`
+/// One tick: the window at t (`window_len` = 3N(k + 1) values for a model looking k points
+/// ahead: θ, θ̇, θ̈ at t, t + 1, …, t + k, N joints each, a point past the trajectory's end
+/// repeating its final point; rad, rad/s, rad/s²; 6N for the paper's k = 1) → the command for t + 1 in `cmd`
 /// (`cmd_len` = 2N values: positions (rad), then velocities (rad/s)), clamped into the joint
 /// limits; `*clamped` (when not NULL) receives the number of values clamped. No Savitzky–Golay
 /// filter (it would need future samples) and no goal blend: after the last point, hold the
@@ -468,7 +472,9 @@ pub unsafe extern "C" fn fs_stepper_step(
 }
 
 /// `fs_stepper_step` from the desired samples at t (`pos`, `vel`, `acc`) and t + 1
-/// (`pos_next`, `vel_next`, `acc_next`), `joints` = N values each. Real-time safe.
+/// (`pos_next`, `vel_next`, `acc_next`), `joints` = N values each, for a model with the paper's
+/// lookahead k = 1 (a model looking further ahead needs more points: `FS_ERR_SIZE`; use
+/// `fs_stepper_step`). Real-time safe.
 ///
 /// # Safety
 /// As `fs_stepper_step`; each sample pointer is NULL or holds `joints` values.
@@ -509,7 +515,7 @@ pub unsafe extern "C" fn fs_stepper_step_samples(
         let c = unsafe { slice_mut(cmd, cmd_len, "cmd") }?;
         let n = s
             .stepper
-            .step_samples(&now, &next, c)
+            .step_samples(&[now, next], c)
             .map_err(Failure::Fault)?;
         // SAFETY: the contract.
         if let Some(out) = unsafe { clamped.as_mut() } {

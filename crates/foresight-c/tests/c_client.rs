@@ -43,7 +43,7 @@ fn data(d: &Trajectory, m: &deploy::ModelFile) -> Vec<u8> {
     let (mut steps, mut clamped) = (Vec::new(), 0);
     let mut w = vec![0.0; 42];
     for t in 0..d.len() - 1 {
-        window(&d.pos, &d.vel, &d.acc, t, &mut w);
+        window(&d.pos, &d.vel, &d.acc, d.len(), t, 1, &mut w);
         let mut cmd = [0.0; 14];
         clamped += stepper.step(&w, &mut cmd).unwrap().total();
         steps.extend_from_slice(&cmd);

@@ -26,7 +26,7 @@ fn inference(m: &ModelFile) -> f64 {
     let d = common::desired(80, 1);
     let mut w = vec![0.0; 79 * 42];
     for t in 0..79 {
-        window(&d.pos, &d.vel, &d.acc, t, &mut w[t * 42..(t + 1) * 42]);
+        window(&d.pos, &d.vel, &d.acc, d.len(), t, 1, &mut w[t * 42..(t + 1) * 42]);
     }
     let mut y = vec![0.0; 79 * 14];
     let mut ws = net.workspace();
@@ -53,8 +53,9 @@ fn fin_dwh() -> ModelFile {
         robot: common::robot(),
         joints: common::joints(),
         dt: common::DT,
+        lookahead: 1,
         norm: norm(42, 14),
-        params: learn::init::init(&arch.specs(7), 1),
+        params: learn::init::init(&arch.specs(7, 1), 1),
         fin,
         train: None,
     };

@@ -23,6 +23,18 @@ pub struct TrainConfig {
     pub seed: u64,
     /// FIN-DWH ablation: train the FIN jointly instead of keeping it frozen.
     pub train_fin: bool,
+    /// Future desired points k in the input window (`deploy::window`); the paper's 1, which
+    /// is left out of the stored options so they read as before.
+    #[serde(default = "paper_lookahead", skip_serializing_if = "is_paper_lookahead")]
+    pub lookahead: usize,
+}
+
+fn paper_lookahead() -> usize {
+    1
+}
+
+fn is_paper_lookahead(k: &usize) -> bool {
+    *k == paper_lookahead()
 }
 
 impl TrainConfig {
@@ -37,6 +49,7 @@ impl TrainConfig {
             patience: if arch.is_sequence() { 30 } else { 8 },
             seed: 0,
             train_fin: false,
+            lookahead: paper_lookahead(),
         }
     }
 
@@ -83,6 +96,7 @@ impl TrainConfig {
         if !(self.l2.is_finite() && self.l2 >= 0.0) {
             return bad(format!("l2 {} must be non-negative", self.l2));
         }
+        deploy::window::check_lookahead(self.lookahead).map_err(LearnError::Config)?;
         if !(self.val_frac > 0.0 && self.val_frac < 1.0) {
             return bad(format!(
                 "val_frac {} must be in (0, 1): early stopping needs held-out trajectories",

@@ -1,9 +1,12 @@
-//! Training pairs from recordings: the 6N-element window, hindsight relabelling, the split by
-//! trajectory, and the dataset's fingerprint.
+//! Training pairs from recordings: the window, hindsight relabelling, the split by trajectory,
+//! and the dataset's fingerprint.
 //!
-//! The window at step t of a trajectory is `[θ(t), θ̇(t), θ̈(t), θ(t+1), θ̇(t+1), θ̈(t+1)]`
-//! (rad, rad/s, rad/s²; N joints each). A recording of T desired points yields T − 1 pairs,
-//! t = 0 … T − 2, each predicting step t + 1:
+//! The window at step t of a trajectory with lookahead k is `[x(t), x(t+1), …, x(t+k)]`,
+//! x = `[θ, θ̇, θ̈]` (rad, rad/s, rad/s²; N joints each; `deploy::window`): the paper's
+//! `[θ(t), θ̇(t), θ̈(t), θ(t+1), θ̇(t+1), θ̈(t+1)]` for k = 1. A future point past the last of
+//! the T desired points repeats the window source's point T − 1 (the arm holds there, as in
+//! inference; an achieved trajectory's settle tail is not looked into). A recording of T
+//! desired points yields T − 1 pairs, t = 0 … T − 2, each predicting step t + 1:
 //! - **forward** (FIN): the window of what was sent (the `command`; equal to `desired` in data
 //!   collected with the plain controller) → achieved `[θa(t+1), θ̇a(t+1)]`;
 //! - **inverse** (FC, RNN, DWH, FIN-DWH), hindsight relabelling: the window of the *achieved*
@@ -24,7 +27,7 @@
 //! linear G1 block can recombine with the desired state it also sees.
 
 use crate::error::LearnError;
-use deploy::window::window;
+use deploy::window::{width, window};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -43,7 +46,7 @@ pub enum Direction {
 /// The training pairs of one trajectory, physical units, row-major.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pairs {
-    /// Inputs, `len` rows of 6N.
+    /// Inputs, `len` rows of the window width 3N(k + 1).
     pub x: Vec<f64>,
     /// Residual targets, `len` rows of 2N: destination `[θ, θ̇](t+1)` minus the window's.
     pub y: Vec<f64>,
@@ -51,8 +54,14 @@ pub struct Pairs {
     pub len: usize,
 }
 
-/// The training pairs of one recording (`index` names it in errors).
-pub fn pairs(rec: &Recording, dir: Direction, index: usize) -> Result<Pairs, LearnError> {
+/// The training pairs of one recording with windows of `lookahead` future points (`index`
+/// names it in errors).
+pub fn pairs(
+    rec: &Recording,
+    dir: Direction,
+    lookahead: usize,
+    index: usize,
+) -> Result<Pairs, LearnError> {
     let n = rec.desired.dof();
     let t_len = rec.desired.len();
     if t_len < 2 {
@@ -75,17 +84,12 @@ pub fn pairs(rec: &Recording, dir: Direction, index: usize) -> Result<Pairs, Lea
         Direction::Forward => (&rec.command, &rec.achieved),
         Direction::Inverse => (&rec.achieved, &rec.command),
     };
-    let len = t_len - 1;
-    let mut x = vec![0.0; len * 6 * n];
+    let (len, w) = (t_len - 1, width(n, lookahead));
+    let mut x = vec![0.0; len * w];
     let mut y = vec![0.0; len * 2 * n];
     for t in 0..len {
-        window(
-            &src.pos,
-            &src.vel,
-            &src.acc,
-            t,
-            &mut x[t * 6 * n..(t + 1) * 6 * n],
-        );
+        let row = &mut x[t * w..(t + 1) * w];
+        window(&src.pos, &src.vel, &src.acc, t_len, t, lookahead, row);
         for j in 0..n {
             y[t * 2 * n + j] = dst.pos[(t + 1, j)] - src.pos[(t + 1, j)];
             y[t * 2 * n + n + j] = dst.vel[(t + 1, j)] - src.vel[(t + 1, j)];

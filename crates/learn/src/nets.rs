@@ -114,7 +114,9 @@ enum Body {
     Dwh(Dwh),
     FinDwh {
         fin: Mlp,
-        /// FIN-DWH standardised input → FIN standardised input: x·scale + shift.
+        /// FIN-DWH standardised input → FIN standardised input: x·scale + shift, over the first
+        /// values of x, as many as the FIN's window has (all of them when both look ahead
+        /// equally far).
         scale: Tensor,
         shift: Tensor,
         dwh: Dwh,
@@ -191,7 +193,7 @@ impl Graph {
     /// inside a FIN-DWH does too only when `train_fin` (the unfrozen ablation).
     pub fn new(model: &ModelFile, dtype: DType, train_fin: bool) -> Result<Graph, LearnError> {
         let n = model.joints.len();
-        model.params.check(&model.arch.specs(n))?;
+        model.params.check(&model.arch.specs(n, model.lookahead))?;
         let mut vars = Vec::new();
         let mut b = Builder {
             params: &model.params,
@@ -200,7 +202,7 @@ impl Graph {
             trainable: true,
             vars: &mut vars,
         };
-        let body = match (model.arch, model.arch.layout(n)) {
+        let body = match (model.arch, model.arch.layout(n, model.lookahead)) {
             (_, Layout::Mlp { net }) => Body::Mlp(b.mlp("net", &net)?),
             (_, Layout::Rnn { out, hidden }) => Body::Rnn(Rnn {
                 out: b.mlp("out.net", &out)?,
@@ -216,7 +218,7 @@ impl Graph {
                         name: FIN_PREFIX.into(),
                         what: "a FIN-DWH model needs its FIN".into(),
                     })?;
-                let fin_layout = fin.arch.layout(n);
+                let fin_layout = fin.arch.layout(n, fin.lookahead);
                 let mut fb = Builder {
                     params: &fin.params,
                     prefix: FIN_PREFIX,
@@ -254,13 +256,20 @@ impl Graph {
         }
     }
 
-    /// FIN-DWH: concat(x, FIN(x)), the DWH's input. Other models: `x` unchanged.
+    /// FIN-DWH: concat(x, FIN(x)), the DWH's input, the FIN reading the first values of x
+    /// (its own window). Other models: `x` unchanged.
     pub fn augment(&self, x: &Tensor) -> CResult<Tensor> {
         match &self.body {
             Body::FinDwh {
                 fin, scale, shift, ..
             } => {
-                let xf = x.broadcast_mul(scale)?.broadcast_add(shift)?;
+                let (wf, w) = (scale.dim(0)?, x.dim(D::Minus1)?);
+                let xin = if wf < w {
+                    &x.narrow(D::Minus1, 0, wf)?
+                } else {
+                    x
+                };
+                let xf = xin.broadcast_mul(scale)?.broadcast_add(shift)?;
                 Tensor::cat(&[x, &fin.forward(&xf)?], D::Minus1)
             }
             _ => Ok(x.clone()),

@@ -216,10 +216,10 @@ impl Prepared {
         };
         let mut m = self.base.clone();
         let fp = all.take_prefixed(FIN_PREFIX);
-        m.params = all.take(&self.arch.specs(n))?;
+        m.params = all.take(&self.arch.specs(n, m.lookahead))?;
         if let (Some(fin), false) = (m.fin.as_mut(), fp.list.is_empty()) {
             let mut fp = fp;
-            fin.params = fp.take(&Arch::Fin.specs(n))?;
+            fin.params = fp.take(&Arch::Fin.specs(n, fin.lookahead))?;
         }
         Ok(m)
     }
@@ -301,13 +301,13 @@ pub fn prepare(
         .records
         .iter()
         .enumerate()
-        .map(|(i, r)| data::pairs(r, dir, i).map(Some))
+        .map(|(i, r)| data::pairs(r, dir, cfg.lookahead, i).map(Some))
         .collect::<Result<_, _>>()?;
     let (tr_idx, va_idx) = data::split(pairs.len(), cfg.val_frac, cfg.seed);
     let mut take =
         |idx: &[usize]| -> Vec<Pairs> { idx.iter().filter_map(|&i| pairs[i].take()).collect() };
     let (tr_pairs, va_pairs) = (take(&tr_idx), take(&va_idx));
-    let (ni, no) = (6 * n, 2 * n);
+    let (ni, no) = (deploy::window::width(n, cfg.lookahead), 2 * n);
     let xs: Vec<&[f64]> = tr_pairs.iter().map(|p| p.x.as_slice()).collect();
     let ys: Vec<&[f64]> = tr_pairs.iter().map(|p| p.y.as_slice()).collect();
     let norm = Norm::fit(&xs, ni, &ys, no);
@@ -319,11 +319,13 @@ pub fn prepare(
         },
         joints: data.meta.joints.clone(),
         dt: data.meta.dt,
+        lookahead: cfg.lookahead,
         norm: norm.clone(),
-        params: init(&arch.specs(n), cfg.seed),
+        params: init(&arch.specs(n, cfg.lookahead), cfg.seed),
         fin,
         train: None,
     };
+    base.check()?;
     let train_fin = arch == Arch::FinDwh && cfg.train_fin;
     let mut tr_seqs = standardise(tr_pairs, &norm);
     let mut va_seqs = standardise(va_pairs, &norm);

@@ -79,7 +79,7 @@ fn assert_close(what: &str, got: &Tensor, want: &Value, tol: f64) {
 /// channels of the reference model); the FIN part is irrelevant to `forward_augmented`.
 fn case_model(case: &Value) -> ModelFile {
     let mut params = Params::default();
-    for spec in Arch::FinDwh.specs(7) {
+    for spec in Arch::FinDwh.specs(7, 1) {
         let (shape, data) = arr(&case["params"][&spec.name]);
         params.list.push(Param {
             name: spec.name,
@@ -98,8 +98,9 @@ fn case_model(case: &Value) -> ModelFile {
         robot: common::robot(),
         joints: (0..7).map(|j| format!("j{j}")).collect(),
         dt: 0.05,
+        lookahead: 1,
         norm: norm(42, 14),
-        params: learn::init::init(&Arch::Fin.specs(7), 1),
+        params: learn::init::init(&Arch::Fin.specs(7, 1), 1),
         fin: None,
         train: None,
     };
@@ -108,6 +109,7 @@ fn case_model(case: &Value) -> ModelFile {
         robot: common::robot(),
         joints: fin.joints.clone(),
         dt: 0.05,
+        lookahead: 1,
         norm: norm(42, 14),
         params,
         fin: Some(Box::new(fin)),

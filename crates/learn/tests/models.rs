@@ -10,16 +10,16 @@ use learn::Graph;
 
 #[test]
 fn parameter_counts_match_the_paper() {
-    assert_eq!(Arch::Fc.params_for(7), 5_294);
-    assert_eq!(Arch::Dwh.params_for(7), 6_518);
-    assert_eq!(Arch::Fin.params_for(7), 5_294);
-    assert_eq!(Arch::FinDwh.params_for(7), 8_086);
+    assert_eq!(Arch::Fc.params_for(7, 1), 5_294);
+    assert_eq!(Arch::Dwh.params_for(7, 1), 6_518);
+    assert_eq!(Arch::Fin.params_for(7, 1), 5_294);
+    assert_eq!(Arch::FinDwh.params_for(7, 1), 8_086);
     // The paper's 7,772 cannot come from the structure it describes; with h = 14 and biases,
     // (56→64→32→14) + (56→32→14) has 6,190 + 2,286 parameters (documented in the README).
-    assert_eq!(Arch::Rnn.params_for(7), 8_476);
+    assert_eq!(Arch::Rnn.params_for(7, 1), 8_476);
     // One DWH branch: 3,259 with 42 inputs, 4,043 with 56.
     let branch = |a: Arch| {
-        a.specs(7)
+        a.specs(7, 1)
             .iter()
             .filter(|s| s.name.starts_with("branch1."))
             .map(|s| s.shape.iter().product::<usize>())
@@ -42,7 +42,7 @@ fn norm(ni: usize, no: usize, k: f64) -> Norm {
 
 /// A model with random weights; LTI coefficients enlarged so the poles matter.
 fn model(arch: Arch, seed: u64) -> ModelFile {
-    let mut params = learn::init::init(&arch.specs(7), seed);
+    let mut params = learn::init::init(&arch.specs(7, 1), seed);
     for p in &mut params.list {
         let k = if p.name.ends_with("a_coeff") {
             40.0
@@ -59,6 +59,7 @@ fn model(arch: Arch, seed: u64) -> ModelFile {
         robot: common::robot(),
         joints: common::joints(),
         dt: common::DT,
+        lookahead: 1,
         norm: norm(42, 14, seed as f64 + 1.0),
         params,
         fin,
@@ -71,7 +72,7 @@ fn windows(len: usize) -> Vec<f64> {
     let d = common::desired(len, 3);
     let mut w = vec![0.0; (len - 1) * 42];
     for t in 0..len - 1 {
-        window(&d.pos, &d.vel, &d.acc, t, &mut w[t * 42..(t + 1) * 42]);
+        window(&d.pos, &d.vel, &d.acc, d.len(), t, 1, &mut w[t * 42..(t + 1) * 42]);
     }
     w
 }
@@ -288,8 +289,8 @@ fn corrupt_or_mismatched_files_are_errors() {
 fn hindsight_relabelling_swaps_achieved_and_command() {
     let ds = common::dataset(1);
     let r = &ds.records[0];
-    let inv = pairs(r, Direction::Inverse, 0).unwrap();
-    let fwd = pairs(r, Direction::Forward, 0).unwrap();
+    let inv = pairs(r, Direction::Inverse, 1, 0).unwrap();
+    let fwd = pairs(r, Direction::Forward, 1, 0).unwrap();
     assert_eq!(inv.len, r.desired.len() - 1);
     let t = 10;
     let x = &inv.x[t * 42..(t + 1) * 42];

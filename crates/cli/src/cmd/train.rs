@@ -58,6 +58,9 @@ pub struct Args {
     /// Worker threads (default: every core); candle's matmul stays single-threaded.
     #[arg(long)]
     threads: Option<usize>,
+    /// Future desired points in the input window (the paper's 1; see deploy::window).
+    #[arg(long)]
+    lookahead: Option<usize>,
     /// Continue from the checkpoint `<out>.ckpt` when it exists.
     #[arg(long)]
     resume: bool,
@@ -120,6 +123,7 @@ pub fn run(args: &Args) -> Result<(), TrainCmdError> {
         patience: args.patience.unwrap_or(base.patience),
         seed: args.seed,
         train_fin: args.train_fin,
+        lookahead: args.lookahead.unwrap_or(base.lookahead),
     };
     let bar = crate::progress::Bars::new().epochs(args.model.name(), cfg.epochs as u64);
     if args.quiet {

@@ -11,6 +11,7 @@
 pub mod examples;
 mod execute;
 pub mod ilc;
+pub mod lookahead;
 mod main_table;
 mod path;
 mod payload;
@@ -19,6 +20,7 @@ mod setup;
 mod speed;
 
 pub use examples::examples;
+pub use lookahead::{lookahead_study, LookaheadEpoch};
 pub use main_table::main_table;
 pub use payload::payload_table;
 pub use pregrasp::{pregrasp, PregraspGeometry};
@@ -161,6 +163,7 @@ pub fn run_all(
         payload,
         speed_sweep: sweep,
         pregrasp: Some(pre),
+        lookahead: None,
     };
     Ok((results, ex))
 }

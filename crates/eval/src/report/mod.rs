@@ -5,6 +5,7 @@ mod discussion;
 mod figures;
 mod format;
 mod gap;
+mod lookahead;
 mod markdown;
 mod plot;
 

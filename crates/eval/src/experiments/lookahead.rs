@@ -1,0 +1,184 @@
+//! Lookahead windows (the paper's future work): DWH and FIN-DWH whose input window holds the
+//! desired points t … t + k instead of the paper's t and t + 1 (`deploy::window`), for each k
+//! asked, on the first main evaluation motions, against the baseline on the same motions and
+//! noise.
+//!
+//! Every model is trained as `reproduce` trains its method ([`Learned::config`]: the budgeted
+//! preset and the seed) with the window's lookahead set to k. One FIN with the paper's window
+//! is trained first and frozen inside every FIN-DWH: it reads the first 6N values of the
+//! k-window (its own window), so the FIN-DWHs differ only in what their DWH sees. Models are
+//! trained two at a time, each on its own thread (as [`crate::schedule`] does), and written to
+//! `<work>/lookahead/<key>_k<k>.safetensors`. The runtime is that of one `deploy::feedforward`
+//! call per trajectory, timed one trajectory at a time, as in Table I's runtime column.
+
+use super::execute::{evaluate, Control};
+use super::main_table::simulator;
+use super::setup::Setup;
+use super::Scale;
+use crate::results::LookaheadRow;
+use crate::schedule::Learned;
+use crate::EvalError;
+use deploy::ModelFile;
+use learn::{Epoch, RunOptions, TrainConfig};
+use record::Dataset;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Hears every epoch of every model of the study: the lookahead k, the method (FIN, DWH or
+/// FIN-DWH) and learn's report.
+pub type LookaheadEpoch = Arc<dyn Fn(usize, Learned, &Epoch) + Send + Sync>;
+
+/// The methods compared for each k, in table order.
+const METHODS: [Learned; 2] = [Learned::Dwh, Learned::FinDwh];
+
+/// One training of the study: a method with a lookahead.
+#[derive(Clone, Copy)]
+struct Job {
+    method: Learned,
+    k: usize,
+}
+
+impl Job {
+    fn out(self, dir: &Path) -> PathBuf {
+        dir.join(format!("{}_k{}.safetensors", self.method.key(), self.k))
+    }
+
+    fn config(self, seed: u64) -> TrainConfig {
+        TrainConfig {
+            lookahead: self.k,
+            ..self.method.config(seed)
+        }
+    }
+}
+
+/// Trains `jobs` two at a time, gathered in job order.
+fn train_jobs(
+    jobs: &[Job],
+    data: &Dataset,
+    seed: u64,
+    dir: &Path,
+    fin: Option<&ModelFile>,
+    on_epoch: &LookaheadEpoch,
+) -> Result<Vec<ModelFile>, EvalError> {
+    let mut done = Vec::with_capacity(jobs.len());
+    for pair in jobs.chunks(2) {
+        let trained = std::thread::scope(|s| {
+            let handles: Vec<_> = pair
+                .iter()
+                .map(|&job| {
+                    let on_epoch = on_epoch.clone();
+                    s.spawn(move || {
+                        let opts = RunOptions {
+                            progress: Some(Arc::new(move |e: &Epoch| {
+                                on_epoch(job.k, job.method, e)
+                            })),
+                            resume: false,
+                        };
+                        let (arch, cfg) = (job.method.arch(), job.config(seed));
+                        learn::train(arch, data, &cfg, fin, &job.out(dir), &opts).map_err(
+                            |source| EvalError::Learn {
+                                method: format!("{} k={}", job.method.key(), job.k),
+                                source: Box::new(source),
+                            },
+                        )
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+                .collect::<Result<Vec<_>, _>>()
+        })?;
+        done.extend(trained);
+    }
+    Ok(done)
+}
+
+/// For each lookahead in `ks` (each 1 to `deploy::window::MAX_LOOKAHEAD`), trains DWH and
+/// FIN-DWH on `data` with `seed` and evaluates them on the first `n_eval` (at least 2) main
+/// evaluation motions at the main tables' speed: one row per (k, method), in the order of `ks`,
+/// DWH first, with the improvement over the baseline on the same motions. Models go to
+/// `<work>/lookahead/`; `on_epoch` hears every epoch (from the training threads).
+pub fn lookahead_study(
+    setup: &Setup,
+    data: &Dataset,
+    ks: &[usize],
+    seed: u64,
+    n_eval: usize,
+    work: &Path,
+    on_epoch: LookaheadEpoch,
+) -> Result<Vec<LookaheadRow>, EvalError> {
+    if n_eval < 2 {
+        return Err(EvalError::InvalidOption {
+            what: "n_eval",
+            value: format!("{n_eval} (at least 2 for a confidence interval)"),
+        });
+    }
+    if let Some(&k) = ks
+        .iter()
+        .find(|&&k| deploy::window::check_lookahead(k).is_err())
+    {
+        return Err(EvalError::InvalidOption {
+            what: "lookahead",
+            value: format!("{k} (1 to {})", deploy::window::MAX_LOOKAHEAD),
+        });
+    }
+    let dir = work.join("lookahead");
+    std::fs::create_dir_all(&dir).map_err(|source| EvalError::Io {
+        path: dir.clone(),
+        source,
+    })?;
+    let fin_job = Job {
+        method: Learned::Fin,
+        k: 1,
+    };
+    let fin = train_jobs(&[fin_job], data, seed, &dir, None, &on_epoch)?.remove(0);
+    let jobs: Vec<Job> = ks
+        .iter()
+        .flat_map(|&k| METHODS.map(|method| Job { method, k }))
+        .collect();
+    let models = train_jobs(&jobs, data, seed, &dir, Some(&fin), &on_epoch)?;
+
+    let motions = crate::calibrate::eval_motions(
+        setup.profile,
+        n_eval,
+        Scale::paper().speed,
+        setup.seed,
+    )?;
+    let sim = simulator(setup, 0.0)?;
+    let baseline = evaluate(
+        setup,
+        &sim,
+        Control::Baseline,
+        ("baseline", "lookahead: baseline"),
+        &motions,
+        0,
+        false,
+    )?
+    .stats("baseline")?;
+    jobs.iter()
+        .zip(&models)
+        .map(|(job, model)| {
+            let key = format!("{} k={}", job.method.key(), job.k);
+            let stage = format!("lookahead: {key}");
+            let run = evaluate(
+                setup,
+                &sim,
+                Control::Learned(model),
+                (&key, &stage),
+                &motions,
+                0,
+                false,
+            )?;
+            Ok(LookaheadRow {
+                lookahead: job.k,
+                method: job.method.key().to_string(),
+                params: job
+                    .method
+                    .arch()
+                    .params_for(model.joints.len(), job.k),
+                summary: run.summary(&key, Some(baseline))?,
+            })
+        })
+        .collect()
+}
