@@ -104,7 +104,10 @@ pub struct ModelFile {
 struct FinHeader {
     normalisation: Norm,
     training: Option<TrainInfo>,
-    #[serde(default = "paper_lookahead", skip_serializing_if = "is_paper_lookahead")]
+    #[serde(
+        default = "paper_lookahead",
+        skip_serializing_if = "is_paper_lookahead"
+    )]
     lookahead: usize,
 }
 
@@ -127,7 +130,10 @@ struct Header {
     robot: RobotInfo,
     joints: Vec<String>,
     dt: f64,
-    #[serde(default = "paper_lookahead", skip_serializing_if = "is_paper_lookahead")]
+    #[serde(
+        default = "paper_lookahead",
+        skip_serializing_if = "is_paper_lookahead"
+    )]
     lookahead: usize,
     normalisation: Norm,
     training: Option<TrainInfo>,

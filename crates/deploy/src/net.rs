@@ -588,7 +588,10 @@ impl Net {
     pub fn workspace(&self) -> Workspace {
         let (i, o) = (self.window_len(), 2 * self.n);
         let fi = match &self.body {
-            Body::Dwh { fin: Some((_, scale, _)), .. } => scale.len(),
+            Body::Dwh {
+                fin: Some((_, scale, _)),
+                ..
+            } => scale.len(),
             _ => 0,
         };
         let mut ws = Workspace {

@@ -198,7 +198,11 @@ impl Stepper {
 
     /// [`Stepper::step`] from the desired samples at t, t + 1, …, t + k (k + 1 of them, N
     /// values each; `[now, next]` for k = 1).
-    pub fn step_samples(&mut self, points: &[Sample], cmd: &mut [f64]) -> Result<Clamped, StepFault> {
+    pub fn step_samples(
+        &mut self,
+        points: &[Sample],
+        cmd: &mut [f64],
+    ) -> Result<Clamped, StepFault> {
         if points.len() != self.lookahead() + 1 {
             return Err(StepFault::Points {
                 got: points.len(),

@@ -55,9 +55,16 @@ pub fn window(
 ) {
     let n = pos.ncols();
     let last = len.saturating_sub(1);
-    for (p, point) in out.chunks_exact_mut((3 * n).max(1)).take(lookahead + 1).enumerate() {
+    for (p, point) in out
+        .chunks_exact_mut((3 * n).max(1))
+        .take(lookahead + 1)
+        .enumerate()
+    {
         let s = (t + p).min(last);
-        for (m, part) in [pos, vel, acc].into_iter().zip(point.chunks_exact_mut(n.max(1))) {
+        for (m, part) in [pos, vel, acc]
+            .into_iter()
+            .zip(point.chunks_exact_mut(n.max(1)))
+        {
             for (j, v) in part.iter_mut().enumerate() {
                 *v = m[(s, j)];
             }

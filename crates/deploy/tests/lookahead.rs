@@ -88,7 +88,11 @@ fn widened(m1: &ModelFile, k: usize) -> ModelFile {
                 return old.clone();
             }
             // Linear (out, in) or LTI (out, in, order): the input axis is 1.
-            let (outs, ins, inner) = (s.shape[0], s.shape[1], s.shape[2..].iter().product::<usize>());
+            let (outs, ins, inner) = (
+                s.shape[0],
+                s.shape[1],
+                s.shape[2..].iter().product::<usize>(),
+            );
             let mut data = vec![0f32; outs * ins * inner];
             for o in 0..outs {
                 for c in 0..old.shape[1] {
@@ -195,10 +199,7 @@ fn the_stream_gives_the_batch_commands_from_k_plus_one_points() {
     let mut cmd = [0.0; 14];
     assert_eq!(
         s.step_samples(&[sample(0), sample(1)], &mut cmd),
-        Err(StepFault::Points {
-            got: 2,
-            values: 84
-        })
+        Err(StepFault::Points { got: 2, values: 84 })
     );
     let mut w = vec![0.0; 84];
     assert!(matches!(
@@ -218,7 +219,10 @@ fn the_model_file_keeps_the_lookahead_and_files_without_it_read_as_one() {
     let bytes = m5.to_bytes().unwrap();
     assert_eq!(metadata(&bytes)["lookahead"], 5);
     let back = ModelFile::from_bytes(&bytes, path).unwrap();
-    assert_eq!((back.lookahead, back.fin.as_ref().unwrap().lookahead), (5, 1));
+    assert_eq!(
+        (back.lookahead, back.fin.as_ref().unwrap().lookahead),
+        (5, 1)
+    );
     assert!(back == m5);
     // k = 1 writes no `lookahead` (the bytes of the format before it), and reads back as 1.
     let m1 = testing::model(Arch::FinDwh, 7, 2);

@@ -25,10 +25,22 @@ fn the_study_trains_and_evaluates_each_method_for_each_lookahead() {
         h.lock().unwrap().insert((k, m.key()));
     });
     let err = lookahead_study(&setup, &data, &[1, 0], 1, 2, dir.path(), on_epoch.clone());
-    assert!(matches!(err, Err(EvalError::InvalidOption { what: "lookahead", .. })));
+    assert!(matches!(
+        err,
+        Err(EvalError::InvalidOption {
+            what: "lookahead",
+            ..
+        })
+    ));
     let rows = lookahead_study(&setup, &data, &[1, 2], 1, 2, dir.path(), on_epoch).unwrap();
-    let keys: Vec<(usize, &str)> = rows.iter().map(|r| (r.lookahead, r.method.as_str())).collect();
-    assert_eq!(keys, [(1, "dwh"), (1, "fin_dwh"), (2, "dwh"), (2, "fin_dwh")]);
+    let keys: Vec<(usize, &str)> = rows
+        .iter()
+        .map(|r| (r.lookahead, r.method.as_str()))
+        .collect();
+    assert_eq!(
+        keys,
+        [(1, "dwh"), (1, "fin_dwh"), (2, "dwh"), (2, "fin_dwh")]
+    );
     // G1 of both branches grows by (outputs 14) × (extra inputs 21) × (b and a, 2 each) per
     // branch when the window grows from 42 to 63 values.
     let grow = 2 * 14 * 21 * 4;
@@ -37,9 +49,10 @@ fn the_study_trains_and_evaluates_each_method_for_each_lookahead() {
     for r in &rows {
         assert_eq!(r.summary.n, 2);
         assert!(r.summary.runtime_s.is_some() && r.summary.improvement_pct.is_some());
-        let path = dir
-            .path()
-            .join(format!("lookahead/{}_k{}.safetensors", r.method, r.lookahead));
+        let path = dir.path().join(format!(
+            "lookahead/{}_k{}.safetensors",
+            r.method, r.lookahead
+        ));
         let m = ModelFile::load(&path).unwrap();
         assert_eq!(m.lookahead, r.lookahead);
         if let Some(fin) = &m.fin {

@@ -492,8 +492,14 @@ fn the_lookahead_table_renders_its_rows_and_old_results_load_without_it() {
     let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
     assert!(md.contains("### Lookahead windows"), "{md}");
     // k, name, parameters, then the position cell with its improvement over the baseline.
-    assert!(md.contains("| 1 | DWH | 1001 | 0.0552±0.0048 (+20%) |"), "{md}");
-    assert!(md.contains("| 5 | FIN-DWH | 1005 | 0.0345±0.0030 (+50%) |"), "{md}");
+    assert!(
+        md.contains("| 1 | DWH | 1001 | 0.0552±0.0048 (+20%) |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| 5 | FIN-DWH | 1005 | 0.0345±0.0030 (+50%) |"),
+        "{md}"
+    );
     let json = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
     let back: Results = serde_json::from_str(&json).unwrap();
     assert_eq!(back, results);
@@ -517,9 +523,8 @@ fn the_lookahead_table_renders_its_rows_and_old_results_load_without_it() {
 
 /// [`method`] at `f` times the baseline, with its improvement over the baseline (f = 1).
 fn method_summary_with_improvement(f: f64) -> MethodSummary {
-    let [pos, vel, eef_cm, extra_s] = [0.069, 0.325, 2.981, 0.75].map(|b: f64| {
-        Some(eval::improvement_pct(b, b * f).unwrap())
-    });
+    let [pos, vel, eef_cm, extra_s] =
+        [0.069, 0.325, 2.981, 0.75].map(|b: f64| Some(eval::improvement_pct(b, b * f).unwrap()));
     MethodSummary {
         improvement_pct: Some(Improvement {
             pos,

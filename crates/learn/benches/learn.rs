@@ -26,7 +26,15 @@ fn inference(m: &ModelFile) -> f64 {
     let d = common::desired(80, 1);
     let mut w = vec![0.0; 79 * 42];
     for t in 0..79 {
-        window(&d.pos, &d.vel, &d.acc, d.len(), t, 1, &mut w[t * 42..(t + 1) * 42]);
+        window(
+            &d.pos,
+            &d.vel,
+            &d.acc,
+            d.len(),
+            t,
+            1,
+            &mut w[t * 42..(t + 1) * 42],
+        );
     }
     let mut y = vec![0.0; 79 * 14];
     let mut ws = net.workspace();

@@ -25,7 +25,10 @@ pub struct TrainConfig {
     pub train_fin: bool,
     /// Future desired points k in the input window (`deploy::window`); the paper's 1, which
     /// is left out of the stored options so they read as before.
-    #[serde(default = "paper_lookahead", skip_serializing_if = "is_paper_lookahead")]
+    #[serde(
+        default = "paper_lookahead",
+        skip_serializing_if = "is_paper_lookahead"
+    )]
     pub lookahead: usize,
 }
 

@@ -72,7 +72,15 @@ fn windows(len: usize) -> Vec<f64> {
     let d = common::desired(len, 3);
     let mut w = vec![0.0; (len - 1) * 42];
     for t in 0..len - 1 {
-        window(&d.pos, &d.vel, &d.acc, d.len(), t, 1, &mut w[t * 42..(t + 1) * 42]);
+        window(
+            &d.pos,
+            &d.vel,
+            &d.acc,
+            d.len(),
+            t,
+            1,
+            &mut w[t * 42..(t + 1) * 42],
+        );
     }
     w
 }

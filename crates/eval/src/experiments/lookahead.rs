@@ -139,12 +139,8 @@ pub fn lookahead_study(
         .collect();
     let models = train_jobs(&jobs, data, seed, &dir, Some(&fin), &on_epoch)?;
 
-    let motions = crate::calibrate::eval_motions(
-        setup.profile,
-        n_eval,
-        Scale::paper().speed,
-        setup.seed,
-    )?;
+    let motions =
+        crate::calibrate::eval_motions(setup.profile, n_eval, Scale::paper().speed, setup.seed)?;
     let sim = simulator(setup, 0.0)?;
     let baseline = evaluate(
         setup,
@@ -173,10 +169,7 @@ pub fn lookahead_study(
             Ok(LookaheadRow {
                 lookahead: job.k,
                 method: job.method.key().to_string(),
-                params: job
-                    .method
-                    .arch()
-                    .params_for(model.joints.len(), job.k),
+                params: job.method.arch().params_for(model.joints.len(), job.k),
                 summary: run.summary(&key, Some(baseline))?,
             })
         })
