@@ -134,8 +134,9 @@ int32_t fs_feedforward(const struct FsModel *model,
 // stepper: release it with `fs_stepper_free`.
 int32_t fs_stepper_new(const struct FsModel *model, struct FsStepper **out);
 
-// One tick: the window at t (`window_len` = 6N values: θ(t), θ̇(t), θ̈(t), θ(t+1), θ̇(t+1),
-// θ̈(t+1), N joints each; rad, rad/s, rad/s²) → the command for t + 1 in `cmd`
+// One tick: the window at t (`window_len` = 3N(k + 1) values for a model looking k points
+// ahead: θ, θ̇, θ̈ at t, t + 1, …, t + k, N joints each, a point past the trajectory's end
+// repeating its final point; rad, rad/s, rad/s²; 6N for the paper's k = 1) → the command for t + 1 in `cmd`
 // (`cmd_len` = 2N values: positions (rad), then velocities (rad/s)), clamped into the joint
 // limits; `*clamped` (when not NULL) receives the number of values clamped. No Savitzky–Golay
 // filter (it would need future samples) and no goal blend: after the last point, hold the
@@ -153,7 +154,9 @@ int32_t fs_stepper_step(struct FsStepper *stepper,
                         size_t *clamped);
 
 // `fs_stepper_step` from the desired samples at t (`pos`, `vel`, `acc`) and t + 1
-// (`pos_next`, `vel_next`, `acc_next`), `joints` = N values each. Real-time safe.
+// (`pos_next`, `vel_next`, `acc_next`), `joints` = N values each, for a model with the paper's
+// lookahead k = 1 (a model looking further ahead needs more points: `FS_ERR_SIZE`; use
+// `fs_stepper_step`). Real-time safe.
 //
 // # Safety
 // As `fs_stepper_step`; each sample pointer is NULL or holds `joints` values.
