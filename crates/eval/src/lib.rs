@@ -28,14 +28,15 @@ mod stat;
 pub use error::EvalError;
 pub use experiments::examples::{EefPaths, ExampleData, JointSeries, PregraspTrace};
 pub use experiments::{
-    examples, kinds_suite, main_table, mix_study, payload_table, pregrasp, run_all, speed_sweep,
-    Methods, MixRow, MixStudy, PregraspGeometry, Progress, Scale, Setup,
+    examples, kinds_suite, lookahead_study, main_table, mix_study, payload_table, pregrasp,
+    run_all, speed_sweep, LookaheadEpoch, Methods, MixRow, MixStudy, PregraspGeometry, Progress,
+    Scale, Setup,
 };
 pub use geometry::OrientedBox;
 pub use report::{write_report, REPORT_MD, RESULTS_JSON};
 pub use results::{
-    Improvement, KindRow, KindsSummary, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial,
-    Results, RunInfo, SeedSpread, SpeedRow,
+    Improvement, KindRow, KindsSummary, LookaheadRow, MethodSummary, PayloadRow, PregraspSummary,
+    PregraspTrial, Results, RunInfo, SeedSpread, SpeedRow,
 };
 pub use schedule::{train_all, Job, Learned, Trained};
 pub use simulate::{simulate, Metrics, Simulated};

@@ -130,6 +130,7 @@ fn old_results_files_load_without_kinds_and_new_ones_keep_them() {
         speed_sweep: vec![],
         pregrasp: None,
         kinds: None,
+        lookahead: None,
     };
     let old = serde_json::to_string(&r).unwrap();
     assert!(!old.contains("\"kinds\""));

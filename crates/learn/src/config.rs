@@ -27,6 +27,21 @@ pub struct TrainConfig {
     /// (`learn::data`); 0 = the paper's windows, which end with the desired trajectory.
     #[serde(default)]
     pub tail_s: f64,
+    /// Future desired points k in the input window (`deploy::window`); the paper's 1, which
+    /// is left out of the stored options so they read as before.
+    #[serde(
+        default = "paper_lookahead",
+        skip_serializing_if = "is_paper_lookahead"
+    )]
+    pub lookahead: usize,
+}
+
+fn paper_lookahead() -> usize {
+    1
+}
+
+fn is_paper_lookahead(k: &usize) -> bool {
+    *k == paper_lookahead()
 }
 
 impl TrainConfig {
@@ -42,6 +57,7 @@ impl TrainConfig {
             seed: 0,
             train_fin: false,
             tail_s: 0.0,
+            lookahead: paper_lookahead(),
         }
     }
 
@@ -91,6 +107,7 @@ impl TrainConfig {
         if !(self.tail_s.is_finite() && (0.0..=60.0).contains(&self.tail_s)) {
             return bad(format!("tail_s {} s must be in [0, 60]", self.tail_s));
         }
+        deploy::window::check_lookahead(self.lookahead).map_err(LearnError::Config)?;
         if !(self.val_frac > 0.0 && self.val_frac < 1.0) {
             return bad(format!(
                 "val_frac {} must be in (0, 1): early stopping needs held-out trajectories",

@@ -10,16 +10,16 @@ use learn::Graph;
 
 #[test]
 fn parameter_counts_match_the_paper() {
-    assert_eq!(Arch::Fc.params_for(7), 5_294);
-    assert_eq!(Arch::Dwh.params_for(7), 6_518);
-    assert_eq!(Arch::Fin.params_for(7), 5_294);
-    assert_eq!(Arch::FinDwh.params_for(7), 8_086);
+    assert_eq!(Arch::Fc.params_for(7, 1), 5_294);
+    assert_eq!(Arch::Dwh.params_for(7, 1), 6_518);
+    assert_eq!(Arch::Fin.params_for(7, 1), 5_294);
+    assert_eq!(Arch::FinDwh.params_for(7, 1), 8_086);
     // The paper's 7,772 cannot come from the structure it describes; with h = 14 and biases,
     // (56→64→32→14) + (56→32→14) has 6,190 + 2,286 parameters (documented in the README).
-    assert_eq!(Arch::Rnn.params_for(7), 8_476);
+    assert_eq!(Arch::Rnn.params_for(7, 1), 8_476);
     // One DWH branch: 3,259 with 42 inputs, 4,043 with 56.
     let branch = |a: Arch| {
-        a.specs(7)
+        a.specs(7, 1)
             .iter()
             .filter(|s| s.name.starts_with("branch1."))
             .map(|s| s.shape.iter().product::<usize>())
@@ -42,7 +42,7 @@ fn norm(ni: usize, no: usize, k: f64) -> Norm {
 
 /// A model with random weights; LTI coefficients enlarged so the poles matter.
 fn model(arch: Arch, seed: u64) -> ModelFile {
-    let mut params = learn::init::init(&arch.specs(7), seed);
+    let mut params = learn::init::init(&arch.specs(7, 1), seed);
     for p in &mut params.list {
         let k = if p.name.ends_with("a_coeff") {
             40.0
@@ -59,6 +59,7 @@ fn model(arch: Arch, seed: u64) -> ModelFile {
         robot: common::robot(),
         joints: common::joints(),
         dt: common::DT,
+        lookahead: 1,
         norm: norm(42, 14, seed as f64 + 1.0),
         params,
         fin,
@@ -71,7 +72,15 @@ fn windows(len: usize) -> Vec<f64> {
     let d = common::desired(len, 3);
     let mut w = vec![0.0; (len - 1) * 42];
     for t in 0..len - 1 {
-        window(&d.pos, &d.vel, &d.acc, t, &mut w[t * 42..(t + 1) * 42]);
+        window(
+            &d.pos,
+            &d.vel,
+            &d.acc,
+            d.len(),
+            t,
+            1,
+            &mut w[t * 42..(t + 1) * 42],
+        );
     }
     w
 }
@@ -290,11 +299,11 @@ fn the_settle_tail_holds_the_last_command() {
     let r = &ds.records[0];
     let (t_len, recorded) = (r.desired.len(), r.achieved.len() - r.desired.len());
     assert!(recorded >= 3, "the fixture recording has a settle tail");
-    let inv = pairs(r, Direction::Inverse, 0, 3).unwrap();
-    let fwd = pairs(r, Direction::Forward, 0, 3).unwrap();
+    let inv = pairs(r, Direction::Inverse, 1, 0, 3).unwrap();
+    let fwd = pairs(r, Direction::Forward, 1, 0, 3).unwrap();
     assert_eq!(inv.len, t_len + 3 - 1);
     // More tail than recorded: only what was recorded.
-    let all = pairs(r, Direction::Inverse, 0, recorded + 50).unwrap();
+    let all = pairs(r, Direction::Inverse, 1, 0, recorded + 50).unwrap();
     assert_eq!(all.len, r.achieved.len() - 1);
     // The pair predicting row T + 1 (two rows past the end): target = held command − achieved,
     // and the forward window's next point is the held command at rest.
@@ -310,7 +319,7 @@ fn the_settle_tail_holds_the_last_command() {
         assert_eq!(fwd.y[t * 14 + j], r.achieved.pos[(t + 1, j)] - held);
     }
     // Within the trajectory the pairs are the paper's.
-    let paper = pairs(r, Direction::Inverse, 0, 0).unwrap();
+    let paper = pairs(r, Direction::Inverse, 1, 0, 0).unwrap();
     assert_eq!(inv.x[..paper.x.len()], paper.x[..]);
     assert_eq!(inv.y[..paper.y.len()], paper.y[..]);
 }
@@ -319,8 +328,8 @@ fn the_settle_tail_holds_the_last_command() {
 fn hindsight_relabelling_swaps_achieved_and_command() {
     let ds = common::dataset(1);
     let r = &ds.records[0];
-    let inv = pairs(r, Direction::Inverse, 0, 0).unwrap();
-    let fwd = pairs(r, Direction::Forward, 0, 0).unwrap();
+    let inv = pairs(r, Direction::Inverse, 1, 0, 0).unwrap();
+    let fwd = pairs(r, Direction::Forward, 1, 0, 0).unwrap();
     assert_eq!(inv.len, r.desired.len() - 1);
     let t = 10;
     let x = &inv.x[t * 42..(t + 1) * 42];

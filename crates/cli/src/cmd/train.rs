@@ -62,6 +62,9 @@ pub struct Args {
     /// Worker threads (default: every core); candle's matmul stays single-threaded.
     #[arg(long)]
     threads: Option<usize>,
+    /// Future desired points in the input window (the paper's 1; see deploy::window).
+    #[arg(long)]
+    lookahead: Option<usize>,
     /// Continue from the checkpoint `<out>.ckpt` when it exists.
     #[arg(long)]
     resume: bool,
@@ -125,6 +128,7 @@ pub fn run(args: &Args) -> Result<(), TrainCmdError> {
         seed: args.seed,
         train_fin: args.train_fin,
         tail_s: args.tail.unwrap_or(base.tail_s),
+        lookahead: args.lookahead.unwrap_or(base.lookahead),
     };
     let bar = crate::progress::Bars::new().epochs(args.model.name(), cfg.epochs as u64);
     if args.quiet {

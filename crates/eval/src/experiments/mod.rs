@@ -12,6 +12,7 @@ pub mod examples;
 mod execute;
 pub mod ilc;
 mod kinds;
+pub mod lookahead;
 mod main_table;
 mod path;
 mod payload;
@@ -21,6 +22,7 @@ mod speed;
 
 pub use examples::examples;
 pub use kinds::{kinds_suite, mix_study, MixRow, MixStudy};
+pub use lookahead::{lookahead_study, LookaheadEpoch};
 pub use main_table::main_table;
 pub use payload::payload_table;
 pub use pregrasp::{pregrasp, PregraspGeometry};
@@ -173,6 +175,7 @@ pub fn run_all(
         speed_sweep: sweep,
         pregrasp: Some(pre),
         kinds: None,
+        lookahead: None,
     };
     Ok((results, ex))
 }

@@ -6,6 +6,7 @@ mod figures;
 mod format;
 mod gap;
 mod kinds;
+mod lookahead;
 mod markdown;
 mod plot;
 mod velocity;
