@@ -230,6 +230,9 @@ pub struct Results {
     /// The lookahead study (`experiments::lookahead`), when run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lookahead: Option<Vec<LookaheadRow>>,
+    /// The training-mix study (`experiments::kinds::mix_study`), when run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mixes: Option<Vec<crate::experiments::MixRow>>,
 }
 
 /// One method with one lookahead k in the lookahead study.
@@ -420,6 +423,10 @@ impl Results {
         }
         self.pregrasp.check("pregrasp")?;
         self.kinds.check("kinds")?;
-        self.lookahead.check("lookahead")
+        self.lookahead.check("lookahead")?;
+        for (i, m) in self.mixes.iter().flatten().enumerate() {
+            m.suite.check(&format!("mixes[{i}].suite"))?;
+        }
+        Ok(())
     }
 }

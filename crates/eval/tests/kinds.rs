@@ -131,6 +131,7 @@ fn old_results_files_load_without_kinds_and_new_ones_keep_them() {
         pregrasp: None,
         kinds: None,
         lookahead: None,
+        mixes: None,
     };
     let old = serde_json::to_string(&r).unwrap();
     assert!(!old.contains("\"kinds\""));

@@ -132,6 +132,7 @@ fn synthetic() -> Results {
         }),
         kinds: None,
         lookahead: None,
+        mixes: None,
     }
 }
 

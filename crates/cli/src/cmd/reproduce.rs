@@ -8,7 +8,10 @@
 //! 3. train: every method (FIN first, FC, RNN, DWH, FIN-DWH with the FIN frozen) with each of
 //!    `--training-seeds` seeds, and the FIN-unfrozen ablation with the first, one model per core,
 //!    each single-threaded and deterministic;
-//! 4. evaluate: every experiment on held-out motions (evaluation seed domain) and the report.
+//! 4. evaluate: every experiment on held-out motions (evaluation seed domain) and the report;
+//! 5. with `--extended`, the studies too long for the 10-minute budget: lookahead k = 1, 2, 5,
+//!    10 (DWH and FIN-DWH retrained for each k) and the training-mix study (FIN-DWH trained on
+//!    three mixes of motion kinds, scored on the kinds suite).
 //!
 //! The same seed gives the same dataset, weights and report numbers (runtimes aside).
 
@@ -53,7 +56,21 @@ pub struct Args {
     /// the mean over them and their spread. Default 3, or 2 with --quick.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=10))]
     training_seeds: Option<u64>,
+    /// Also run the long studies: lookahead k = 1, 2, 5, 10 and the training-mix study (each
+    /// retrains models; their wall times are printed and listed in BENCHMARKS.md).
+    #[arg(long)]
+    extended: bool,
 }
+
+/// The lookaheads of the extended study (the paper's 1, and the 2, 5, 10).
+const LOOKAHEADS: [usize; 4] = [1, 2, 5, 10];
+
+/// The training mixes of the extended study, as `foresight collect --kinds` takes them.
+const MIXES: [&str; 3] = [
+    "functional=1",
+    "functional=0.6,sines=0.1,long=0.1,holds=0.1,line=0.1",
+    "functional=0.2,sines=0.2,long=0.2,holds=0.2,line=0.2",
+];
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReproduceError {
@@ -63,6 +80,8 @@ pub enum ReproduceError {
     Record(#[from] RecordError),
     #[error(transparent)]
     Eval(#[from] EvalError),
+    #[error("extended study mix: {0}")]
+    Mix(#[source] Box<dyn std::error::Error + Send + Sync>),
     #[error("cannot encode the calibration report: {0}")]
     Json(#[from] serde_json::Error),
     #[error("cannot create folder {path}: {source}")]
@@ -181,9 +200,58 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
         seed: args.seed,
         progress: &progress,
     };
-    let (results, examples) = eval::run_all(&setup, &trained.per_seed(), &scale)?;
-    eval::write_report(&out, &results, Some(&examples))?;
+    let (mut results, examples) = eval::run_all(&setup, &trained.per_seed(), &scale)?;
     bar.finish_with_message("evaluate: done");
+
+    // 5. The extended studies.
+    if args.extended {
+        let t = Instant::now();
+        let spin = bars.spinner("extended: lookahead study (k = 1, 2, 5, 10)");
+        let shown = spin.clone();
+        let on_epoch: eval::LookaheadEpoch = Arc::new(move |k, m, e| {
+            shown.set_message(format!(
+                "extended: lookahead k = {k}, {} epoch {}/{}",
+                m.key(),
+                e.done,
+                e.epochs
+            ));
+        });
+        let rows = eval::lookahead_study(
+            &setup,
+            &data,
+            &LOOKAHEADS,
+            args.seed,
+            scale.n_main,
+            &work,
+            on_epoch,
+        )?;
+        results.lookahead = Some(rows);
+        spin.finish_with_message(format!(
+            "extended: lookahead study ({:.0} s)",
+            t.elapsed().as_secs_f64()
+        ));
+        let t = Instant::now();
+        let spin = bars.spinner("extended: training-mix study (3 mixes)");
+        let mixes = MIXES
+            .iter()
+            .map(|m| m.parse())
+            .collect::<Result<Vec<traj::Mix>, _>>()
+            .map_err(|e| ReproduceError::Mix(Box::new(e)))?;
+        let study = eval::MixStudy {
+            mixes,
+            minutes,
+            train_seed: args.seed,
+            n: scale.n_kinds,
+            speed: scale.speed,
+            config: eval::Learned::config,
+        };
+        results.mixes = Some(eval::mix_study(&setup, &study, &work)?);
+        spin.finish_with_message(format!(
+            "extended: training-mix study ({:.0} s)",
+            t.elapsed().as_secs_f64()
+        ));
+    }
+    eval::write_report(&out, &results, Some(&examples))?;
 
     if let (Some(b), Some(f)) = (
         results.methods.get("baseline"),

@@ -51,6 +51,8 @@ pub struct Scale {
     pub n_pregrasp: usize,
     /// Which main-set motion the example figures show.
     pub example_index: usize,
+    /// Held-out motions per kind of the motion-kinds suite (the issue: 30).
+    pub n_kinds: usize,
     /// Marks a reduced run in the report.
     pub quick: bool,
 }
@@ -67,6 +69,7 @@ impl Scale {
             n_sweep: 20,
             n_pregrasp: 20,
             example_index: 0,
+            n_kinds: 30,
             quick: false,
         }
     }
@@ -80,6 +83,7 @@ impl Scale {
             sweep_speeds: vec![0.4, 1.0, 1.4],
             n_sweep: 3,
             n_pregrasp: 3,
+            n_kinds: 2,
             quick: true,
             ..Scale::paper()
         }
@@ -93,6 +97,7 @@ impl Scale {
             ("n_payload", self.n_payload),
             ("n_sweep", self.n_sweep),
             ("n_pregrasp", self.n_pregrasp),
+            ("n_kinds", self.n_kinds),
         ] {
             if n < 2 {
                 return bad(what, format!("{n} (at least 2 for a confidence interval)"));
@@ -127,7 +132,8 @@ impl Scale {
 }
 
 /// The whole protocol: main tables (with the ablation when its model is given), payload
-/// table, speed sweep, pre-grasp placements and the example figures' data. `per_seed` holds
+/// table, speed sweep, pre-grasp placements, the motion-kinds suite and the example figures'
+/// data. `per_seed` holds
 /// the models of each training seed, primary first: the main tables use every seed, the other
 /// experiments the primary seed's models.
 pub fn run_all(
@@ -161,6 +167,7 @@ pub fn run_all(
         scale.example_index,
     )?;
     ex.pregrasp = Some(trace);
+    let kinds = kinds_suite(setup, methods, scale.n_kinds, scale.speed)?;
     let results = Results {
         run: RunInfo {
             profile: setup.profile.name.clone(),
@@ -174,8 +181,9 @@ pub fn run_all(
         payload,
         speed_sweep: sweep,
         pregrasp: Some(pre),
-        kinds: None,
+        kinds: Some(kinds),
         lookahead: None,
+        mixes: None,
     };
     Ok((results, ex))
 }

@@ -359,6 +359,9 @@ pub(crate) fn render(r: &Results, has_examples: bool, has_pregrasp_trace: bool) 
     if let Some(k) = &r.kinds {
         super::kinds::kinds_section(&mut out, k);
     }
+    if let Some(m) = &r.mixes {
+        super::mixes::mixes_section(&mut out, m);
+    }
     let _ = writeln!(out, "## Figures\n");
     if has_examples {
         let _ = writeln!(out, "Shoulder yaw on one held-out trajectory: position, position error, velocity, velocity error (desired blue, baseline red dashed, FIN-DWH green, FIN-DWH command magenta dotted). All four panels span the whole achieved motion; after its end the desired trajectory holds its final point.\n");

@@ -8,6 +8,7 @@ mod gap;
 mod kinds;
 mod lookahead;
 mod markdown;
+mod mixes;
 mod plot;
 mod velocity;
 
