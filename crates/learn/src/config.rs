@@ -23,6 +23,12 @@ pub struct TrainConfig {
     pub seed: u64,
     /// FIN-DWH ablation: train the FIN jointly instead of keeping it frozen.
     pub train_fin: bool,
+    /// Fine-tunes only: SHA-256 (hex) of the model file's bytes the run started from, so a
+    /// fine-tuned file says it is one and which file it came from (`sha256sum` of that file).
+    /// Set by [`crate::finetune`] from its initial model; a fresh run has none, and then the
+    /// key is absent from the JSON, so older files and checkpoints read and write unchanged.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub init_sha256: Option<String>,
 }
 
 impl TrainConfig {
@@ -37,6 +43,7 @@ impl TrainConfig {
             patience: if arch.is_sequence() { 30 } else { 8 },
             seed: 0,
             train_fin: false,
+            init_sha256: None,
         }
     }
 
@@ -65,6 +72,21 @@ impl TrainConfig {
             lr: 10.0 * arch.paper_lr(),
             patience: 5,
             ..TrainConfig::paper(arch)
+        }
+    }
+
+    /// Fine-tuning an already trained `arch` on a little new data (e.g. minutes recorded with
+    /// a payload): [`TrainConfig::fast`]'s batch and L2 at a tenth of its learning rate, so the
+    /// first steps refine the initial weights instead of undoing them, with at most 100 epochs
+    /// (sequence models; FC and FIN 20) and patience 10 (4): a few minutes of data make short
+    /// epochs whose validation loss flattens early. FIN-DWH keeps its FIN frozen.
+    pub fn finetune(arch: Arch) -> TrainConfig {
+        let fast = TrainConfig::fast(arch);
+        TrainConfig {
+            lr: fast.lr / 10.0,
+            epochs: if arch.is_sequence() { 100 } else { 20 },
+            patience: if arch.is_sequence() { 10 } else { 4 },
+            ..fast
         }
     }
 
@@ -97,16 +119,22 @@ impl TrainConfig {
         serde_json::to_value(self).expect("plain data serialises")
     }
 
-    /// The options that differ between `self` and `other`, as `name: old → new`, ignoring
-    /// `epochs` (a resumed run may extend it).
+    /// The options that differ between `self` and `other`, as `name: old → new` (`none` for
+    /// an option one side leaves out, such as a fresh run's `init_sha256`), ignoring `epochs`
+    /// (a resumed run may extend it).
     pub fn differences(&self, other: &TrainConfig) -> Vec<String> {
         let (a, b) = (self.to_json(), other.to_json());
         let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
             return Vec::new();
         };
-        a.iter()
-            .filter(|(k, v)| k.as_str() != "epochs" && b.get(k.as_str()) != Some(v))
-            .map(|(k, v)| format!("{k}: {v} → {}", b[k.as_str()]))
+        let none = serde_json::Value::String("none".into());
+        let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+        keys.into_iter()
+            .filter(|k| k.as_str() != "epochs" && a.get(*k) != b.get(*k))
+            .map(|k| {
+                let (x, y) = (a.get(k).unwrap_or(&none), b.get(k).unwrap_or(&none));
+                format!("{k}: {x} → {y}")
+            })
             .collect()
     }
 }

@@ -43,6 +43,19 @@ pub enum LearnError {
         /// Channel.
         col: usize,
     },
+    /// A fine-tune's initial model does not fit the run: another architecture, robot, joints
+    /// or sample period than the one asked for or the data's.
+    #[error("initial model: {field} is {init}, but {what} is {want}")]
+    InitMismatch {
+        /// What differs: `architecture`, `robot`, `joints` or `dt`.
+        field: &'static str,
+        /// The initial model's value.
+        init: String,
+        /// What it is compared with (`the requested model`, `the data`).
+        what: &'static str,
+        /// That value.
+        want: String,
+    },
     /// A training option is out of range.
     #[error("training option: {0}")]
     Config(String),

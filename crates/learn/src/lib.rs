@@ -8,7 +8,8 @@
 //!   beside the dynoNet names the model file keeps, for a 15-line layer;
 //! - [`data`], [`batch`]: windows, hindsight relabelling, the split, minibatches;
 //! - [`config`]: the training options; [`init`]: seeded initial weights;
-//! - [`train`]: Adam with L2, early stopping, checkpoints ([`checkpoint`]), resume.
+//! - [`train`]: Adam with L2, early stopping, checkpoints ([`checkpoint`]), resume, and
+//!   fine-tuning a trained model on new data ([`finetune`]).
 
 pub mod batch;
 pub mod checkpoint;
@@ -25,4 +26,6 @@ pub mod train;
 pub use config::TrainConfig;
 pub use error::LearnError;
 pub use nets::Graph;
-pub use train::{fit, prepare, resume, train, Epoch, Prepared, ProgressFn, RunOptions};
+pub use train::{
+    finetune, fit, prepare, prepare_finetune, resume, train, Epoch, Prepared, ProgressFn, RunOptions,
+};

@@ -15,6 +15,14 @@
 //!   without improvement or after `epochs`.
 //! - FIN-DWH: the FIN is trained first (or given) and frozen; its features are computed once
 //!   per trajectory. `train_fin` (an ablation only) trains it jointly instead.
+//! - Fine-tuning ([`finetune`], [`prepare_finetune`]): the run starts from a trained model of
+//!   the same architecture, robot, joints and dt instead of the seeded random weights. Its
+//!   standardisation is kept, not refitted on the new data: the weights were learned for that
+//!   input and output scaling, so refitting would move every input the network sees before
+//!   the first step (and the init would no longer predict what it predicted). A FIN-DWH's FIN
+//!   stays as it is in the initial model, frozen (unless `train_fin`). The split, shuffles
+//!   and so the result still follow `seed`; the model file records the initial file's
+//!   SHA-256 in its options ([`TrainConfig::init_sha256`]).
 //! - Determinism: weights come from a ChaCha8 stream seeded by `seed`, and each epoch's shuffle
 //!   from a stream seeded by (`seed`, epoch). Every kernel runs on the calling thread except
 //!   candle's matmul, whose thread count follows `RAYON_NUM_THREADS` (candle has no other
@@ -45,6 +53,7 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use record::Dataset;
+use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -159,6 +168,13 @@ impl Prepared {
         &self.base
     }
 
+    /// Validation MSE (standardised units) of the starting weights, before any step. For a
+    /// fine-tune of a model on the data and seed it was trained with, this is that model's
+    /// `best_val_loss` (same split, same standardisation, same weights).
+    pub fn initial_val_loss(&self) -> Result<f64, LearnError> {
+        self.evaluate(&Graph::new(&self.base, DType::F32, self.train_fin)?)
+    }
+
     fn predict(&self, net: &Graph, x: &Tensor) -> candle_core::Result<Tensor> {
         if self.augmented {
             net.forward_augmented(x)
@@ -249,6 +265,62 @@ fn check_fin(fin: &ModelFile, data: &Dataset) -> Result<(), LearnError> {
     Ok(())
 }
 
+/// Refuses an initial model for `arch` on `data` whose architecture, robot, joints or dt
+/// differ, naming the first that does.
+fn check_init(arch: Arch, init: &ModelFile, data: &Dataset) -> Result<(), LearnError> {
+    let differs = |field, init: String, what, want: String| {
+        Err(LearnError::InitMismatch {
+            field,
+            init,
+            what,
+            want,
+        })
+    };
+    if init.arch != arch {
+        return differs(
+            "architecture",
+            init.arch.to_string(),
+            "the requested model",
+            arch.to_string(),
+        );
+    }
+    if init.robot.name != data.meta.robot {
+        return differs(
+            "robot",
+            init.robot.name.clone(),
+            "the data's",
+            data.meta.robot.clone(),
+        );
+    }
+    if init.joints != data.meta.joints {
+        return differs(
+            "joints",
+            format!("{:?}", init.joints),
+            "the data's",
+            format!("{:?}", data.meta.joints),
+        );
+    }
+    if (init.dt - data.meta.dt).abs() > 1e-9 {
+        return differs(
+            "dt",
+            format!("{} s", init.dt),
+            "the data's",
+            format!("{} s", data.meta.dt),
+        );
+    }
+    Ok(())
+}
+
+/// Where a run's weights start.
+#[derive(Clone, Copy)]
+enum Start<'a> {
+    /// Seeded random weights, standardisation fitted on the training split; FIN-DWH freezes
+    /// the given FIN.
+    Fresh { fin: Option<&'a ModelFile> },
+    /// A trained model's weights, standardisation and (FIN-DWH) FIN.
+    From(&'a ModelFile),
+}
+
 /// Checks that `out`, its checkpoint and its loss curve can be written, before any epoch.
 pub fn check_outputs(out: &Path) -> Result<(), LearnError> {
     for p in [
@@ -271,6 +343,42 @@ pub fn prepare(
     cfg: &TrainConfig,
     fin: Option<&ModelFile>,
 ) -> Result<Prepared, LearnError> {
+    if let Some(sha) = &cfg.init_sha256 {
+        return Err(LearnError::Config(format!(
+            "init_sha256 {sha} is set by fine-tuning (learn::finetune) only"
+        )));
+    }
+    prepare_from(arch, data, cfg, Start::Fresh { fin })
+}
+
+/// Prepares a fine-tune of `init` (see the module docs) on `data`: as [`prepare`], but with
+/// `init`'s weights, standardisation and FIN, and `cfg.init_sha256` set to the SHA-256 of
+/// `init`'s file bytes. `init` must be an `arch` of the data's robot, joints and dt
+/// ([`LearnError::InitMismatch`] names what differs).
+pub fn prepare_finetune(
+    arch: Arch,
+    data: &Dataset,
+    cfg: &TrainConfig,
+    init: &ModelFile,
+) -> Result<Prepared, LearnError> {
+    check_init(arch, init, data)?;
+    let sha: String = Sha256::digest(init.to_bytes()?)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    let cfg = TrainConfig {
+        init_sha256: Some(sha),
+        ..cfg.clone()
+    };
+    prepare_from(arch, data, &cfg, Start::From(init))
+}
+
+fn prepare_from(
+    arch: Arch,
+    data: &Dataset,
+    cfg: &TrainConfig,
+    start: Start,
+) -> Result<Prepared, LearnError> {
     cfg.check()?;
     data.validate()?;
     let n = data.meta.joints.len();
@@ -280,12 +388,13 @@ pub fn prepare(
             data.records.len()
         )));
     }
-    let fin = match (arch, fin) {
-        (Arch::FinDwh, Some(f)) => {
+    let fin = match (arch, start) {
+        (_, Start::From(init)) => init.fin.clone(),
+        (Arch::FinDwh, Start::Fresh { fin: Some(f) }) => {
             check_fin(f, data)?;
             Some(Box::new(f.clone()))
         }
-        (Arch::FinDwh, None) => {
+        (Arch::FinDwh, Start::Fresh { fin: None }) => {
             return Err(LearnError::Config(
                 "FIN-DWH needs a trained FIN to freeze inside it".into(),
             ))
@@ -308,9 +417,14 @@ pub fn prepare(
         |idx: &[usize]| -> Vec<Pairs> { idx.iter().filter_map(|&i| pairs[i].take()).collect() };
     let (tr_pairs, va_pairs) = (take(&tr_idx), take(&va_idx));
     let (ni, no) = (6 * n, 2 * n);
-    let xs: Vec<&[f64]> = tr_pairs.iter().map(|p| p.x.as_slice()).collect();
-    let ys: Vec<&[f64]> = tr_pairs.iter().map(|p| p.y.as_slice()).collect();
-    let norm = Norm::fit(&xs, ni, &ys, no);
+    let (norm, params) = match start {
+        Start::From(init) => (init.norm.clone(), init.params.clone()),
+        Start::Fresh { .. } => {
+            let xs: Vec<&[f64]> = tr_pairs.iter().map(|p| p.x.as_slice()).collect();
+            let ys: Vec<&[f64]> = tr_pairs.iter().map(|p| p.y.as_slice()).collect();
+            (Norm::fit(&xs, ni, &ys, no), init(&arch.specs(n), cfg.seed))
+        }
+    };
     let base = ModelFile {
         arch,
         robot: RobotInfo {
@@ -320,7 +434,7 @@ pub fn prepare(
         joints: data.meta.joints.clone(),
         dt: data.meta.dt,
         norm: norm.clone(),
-        params: init(&arch.specs(n), cfg.seed),
+        params,
         fin,
         train: None,
     };
@@ -523,10 +637,31 @@ pub fn train(
         _ => None,
     };
     let prep = prepare(arch, data, cfg, fin)?;
+    resume_and_fit(&prep, out, opts)
+}
+
+/// Fine-tunes `init`, a trained `arch`, on `data` (see the module docs; [`prepare_finetune`]
+/// says what must match) and writes the best weights to `out`, with the checkpoint and loss
+/// curve beside it as [`train`] does. [`TrainConfig::finetune`] is the preset meant for it.
+pub fn finetune(
+    arch: Arch,
+    data: &Dataset,
+    cfg: &TrainConfig,
+    init: &ModelFile,
+    out: &Path,
+    opts: &RunOptions,
+) -> Result<ModelFile, LearnError> {
+    check_outputs(out)?;
+    let prep = prepare_finetune(arch, data, cfg, init)?;
+    resume_and_fit(&prep, out, opts)
+}
+
+/// [`fit`] from the checkpoint at `out` when `opts.resume` asks for it and one exists.
+fn resume_and_fit(prep: &Prepared, out: &Path, opts: &RunOptions) -> Result<ModelFile, LearnError> {
     let start = if opts.resume {
-        resume(&prep, out)?
+        resume(prep, out)?
     } else {
         None
     };
-    fit(&prep, start, out, opts)
+    fit(prep, start, out, opts)
 }
