@@ -9,7 +9,8 @@
 //!
 //! Experiments (one function each): the main tables (baseline, position mode, FC, RNN, DWH,
 //! FIN-DWH, and the FIN-unfrozen ablation), the payload table, the error-versus-speed sweep,
-//! the example trajectories behind the figures, and the pre-grasp collision check. The report
+//! the example trajectories behind the figures, the pre-grasp collision check, and (beyond the
+//! paper) payload adaptation by fine-tuning FIN-DWH on payload logs. The report
 //! writer turns a [`Results`] and an [`ExampleData`] into `REPORT.md`, `results.json` and PNG
 //! figures, all written atomically, refusing non-finite numbers.
 
@@ -28,13 +29,13 @@ mod stat;
 pub use error::EvalError;
 pub use experiments::examples::{EefPaths, ExampleData, JointSeries, PregraspTrace};
 pub use experiments::{
-    examples, main_table, payload_table, pregrasp, run_all, speed_sweep, Methods, PregraspGeometry,
-    Progress, Scale, Setup,
+    adaptation, examples, main_table, payload_table, pregrasp, run_all, speed_sweep, Methods, PregraspGeometry,
+    Progress, Scale, Setup, AdaptationPlan,
 };
 pub use geometry::OrientedBox;
 pub use report::{write_report, REPORT_MD, RESULTS_JSON};
 pub use results::{
-    Improvement, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results, RunInfo,
+    AdaptationRow, AdaptationSummary, Improvement, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results, RunInfo,
     SpeedRow,
 };
 pub use schedule::{train_all, Learned, Trained};

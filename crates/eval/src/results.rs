@@ -119,6 +119,43 @@ pub struct PregraspSummary {
     pub per_trial: Vec<PregraspTrial>,
 }
 
+/// One amount of payload logs of the adaptation study: FIN-DWH fine-tuned on them, evaluated
+/// with and without the payload (joint position error per point, rad).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AdaptationRow {
+    /// Minutes of payload logs asked for (the generator rounds up to whole triples of motions).
+    pub minutes: f64,
+    /// Recordings in those logs.
+    pub trajectories: usize,
+    /// Fine-tuning epochs run, and the (0-based) epoch whose weights were kept.
+    pub epochs: usize,
+    pub best_epoch: usize,
+    /// The fine-tuned FIN-DWH carrying the payload.
+    pub payload: Stat,
+    /// The fine-tuned FIN-DWH without it (does adaptation cost the no-payload case?).
+    pub no_payload: Stat,
+}
+
+/// The payload-adaptation study (issue 13): FIN-DWH trained without payload, fine-tuned on a
+/// few minutes of logs recorded with one. Joint position errors per point (rad, summed over
+/// joints) on the first motions of the main evaluation set, paired noise seeds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AdaptationSummary {
+    /// Payload at the gripper while logging and evaluating (kg).
+    pub payload_kg: f64,
+    /// Evaluation motions behind every number.
+    pub n: usize,
+    /// Seed of the payload logs' motions and noise (not the training set's).
+    pub data_seed: u64,
+    /// The baseline carrying the payload.
+    pub baseline_payload: Stat,
+    /// FIN-DWH before adaptation, carrying the payload and without it.
+    pub unadapted_payload: Stat,
+    pub unadapted_no_payload: Stat,
+    /// One row per amount of logs, in the order asked for.
+    pub rows: Vec<AdaptationRow>,
+}
+
 /// How the numbers were produced, so a reader can rerun them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunInfo {
@@ -146,6 +183,9 @@ pub struct Results {
     pub payload: Vec<PayloadRow>,
     pub speed_sweep: Vec<SpeedRow>,
     pub pregrasp: Option<PregraspSummary>,
+    /// The payload-adaptation study, when it was run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adaptation: Option<AdaptationSummary>,
 }
 
 /// Walks a value and reports the path of the first non-finite number.
@@ -260,6 +300,29 @@ impl Finite for PregraspSummary {
     }
 }
 
+impl Finite for AdaptationRow {
+    fn check(&self, path: &str) -> Result<(), EvalError> {
+        check_fields!(self, path, minutes, payload, no_payload)
+    }
+}
+
+impl Finite for AdaptationSummary {
+    fn check(&self, path: &str) -> Result<(), EvalError> {
+        check_fields!(
+            self,
+            path,
+            payload_kg,
+            baseline_payload,
+            unadapted_payload,
+            unadapted_no_payload
+        )?;
+        for (i, r) in self.rows.iter().enumerate() {
+            r.check(&format!("{path}.rows[{i}]"))?;
+        }
+        Ok(())
+    }
+}
+
 impl Results {
     /// Refuse any NaN or infinity, naming its field path (e.g. `methods.fc.pos.mean`).
     pub fn check_finite(&self) -> Result<(), EvalError> {
@@ -273,6 +336,7 @@ impl Results {
         for (i, r) in self.speed_sweep.iter().enumerate() {
             r.check(&format!("speed_sweep[{i}]"))?;
         }
-        self.pregrasp.check("pregrasp")
+        self.pregrasp.check("pregrasp")?;
+        self.adaptation.check("adaptation")
     }
 }

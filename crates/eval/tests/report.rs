@@ -5,7 +5,7 @@
 //! writes anything.
 
 use eval::{
-    write_report, EefPaths, EvalError, ExampleData, Improvement, JointSeries, MethodSummary,
+    write_report, AdaptationRow, AdaptationSummary, EefPaths, EvalError, ExampleData, Improvement, JointSeries, MethodSummary,
     PayloadRow, PregraspSummary, PregraspTrace, PregraspTrial, Results, RunInfo, SpeedRow, Stat,
 };
 use std::collections::BTreeMap;
@@ -121,6 +121,7 @@ fn synthetic() -> Results {
             fin_dwh_clearance_cm: st(0.5, 0.3),
             per_trial: vec![trial.clone(), trial],
         }),
+        adaptation: None,
     }
 }
 
@@ -474,4 +475,68 @@ fn calibration_table_brackets_the_papers_values_without_padding_inside() {
         "{position}"
     );
     assert!(!table.contains(" )"), "padding inside brackets:\n{table}");
+}
+
+/// An adaptation study whose no-payload reference is 0.030 rad: 1 minute of logs leaves the
+/// payload error 50 % above it, 5 minutes 18 % above (inside the 20 %).
+fn adaptation() -> AdaptationSummary {
+    let row = |minutes: f64, trajectories, payload: f64, no_payload: f64| AdaptationRow {
+        minutes,
+        trajectories,
+        epochs: 40,
+        best_epoch: 31,
+        payload: st(payload, 0.002),
+        no_payload: st(no_payload, 0.001),
+    };
+    AdaptationSummary {
+        payload_kg: 1.1,
+        n: 20,
+        data_seed: 8,
+        baseline_payload: st(0.09, 0.01),
+        unadapted_payload: st(0.06, 0.004),
+        unadapted_no_payload: st(0.03, 0.001),
+        rows: vec![row(1.0, 18, 0.045, 0.0297), row(5.0, 90, 0.0354, 0.0306)],
+    }
+}
+
+#[test]
+fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_load() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut results = synthetic();
+    let old_json = serde_json::to_string(&results).unwrap();
+    assert!(!old_json.contains("adaptation"), "absent when not run");
+    let old: Results = serde_json::from_str(&old_json).unwrap();
+    assert_eq!(old.adaptation, None);
+
+    results.adaptation = Some(adaptation());
+    write_report(dir.path(), &results, None).unwrap();
+    let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
+    assert!(md.contains("### Payload adaptation: FIN-DWH fine-tuned on 1.1 kg logs"));
+    for row in [
+        "| 0 (unadapted) | — | — | 0.0600±0.0040 | 100% above | 0.0300±0.0010 | — |",
+        "| 1 | 18 | 40 (31) | 0.0450±0.0020 | 50% above | 0.0297±0.0010 | 1% below |",
+        "| 5 | 90 | 40 (31) | 0.0354±0.0020 | 18% above | 0.0306±0.0010 | 2% above |",
+    ] {
+        assert!(md.contains(row), "REPORT.md lacks {row}:\n{md}");
+    }
+    assert!(md.contains("after 5 minutes: **met** (18% above it)"), "{md}");
+    let json = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
+    let back: Results = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, results);
+
+    let mut a = adaptation();
+    a.rows[1].payload.mean = 0.0361; // 20.3 % above
+    results.adaptation = Some(a);
+    write_report(dir.path(), &results, None).unwrap();
+    let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
+    assert!(md.contains("**not met** (20% above it)"), "{md}");
+
+    let mut nan = adaptation();
+    nan.rows[1].no_payload.ci95 = f64::NAN;
+    results.adaptation = Some(nan);
+    let e = write_report(&dir.path().join("nan"), &results, None).unwrap_err();
+    assert!(
+        matches!(&e, EvalError::NonFinite { field, .. } if field == "adaptation.rows[1].no_payload.ci95"),
+        "{e}"
+    );
 }

@@ -8,6 +8,7 @@
 //! thread count. Feed-forward is computed sequentially so its timing is not disturbed by
 //! plant runs on other cores.
 
+pub mod adaptation;
 pub mod examples;
 mod execute;
 pub mod ilc;
@@ -18,6 +19,7 @@ pub mod pregrasp;
 mod setup;
 mod speed;
 
+pub use adaptation::{adaptation, AdaptationPlan};
 pub use examples::examples;
 pub use main_table::main_table;
 pub use payload::payload_table;
@@ -161,6 +163,7 @@ pub fn run_all(
         payload,
         speed_sweep: sweep,
         pregrasp: Some(pre),
+        adaptation: None,
     };
     Ok((results, ex))
 }

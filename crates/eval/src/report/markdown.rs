@@ -323,6 +323,7 @@ pub(crate) fn render(r: &Results, has_examples: bool, has_pregrasp_trace: bool) 
     ablation_table(&mut out, r);
     payload_table(&mut out, r);
     speed_table(&mut out, r);
+    super::adaptation::section(&mut out, r.adaptation.as_ref());
     if let Some(p) = &r.pregrasp {
         pregrasp_section(&mut out, p);
     }

@@ -1,6 +1,7 @@
 //! The report: `REPORT.md`, `results.json` and the PNG figures, all written atomically into
 //! one folder. Nothing is written when any number is NaN or infinite.
 
+mod adaptation;
 mod discussion;
 mod figures;
 mod format;
