@@ -1,8 +1,9 @@
 //! The payload-adaptation study (issue 13) from a trained FIN-DWH file, printed as JSON:
 //!
 //! `cargo run --release -p eval --example adaptation -- BASE.safetensors WORK_DIR [SEED [N_EVAL
-//! [MINUTES,...]]]` (defaults: seed 1, as `foresight reproduce`; 20 motions; 1,2,5,10 minutes
-//! at 1.1 kg). Fine-tuned models go to WORK_DIR.
+//! [MINUTES,... [LR [EPOCHS [PATIENCE]]]]]]` (defaults: seed 1, as `foresight reproduce`; 20
+//! motions; 1,2,5,10 minutes at 1.1 kg; `TrainConfig::finetune`). Fine-tuned models go to
+//! WORK_DIR.
 
 use eval::{adaptation, AdaptationPlan, Setup};
 use std::path::PathBuf;
@@ -10,7 +11,7 @@ use std::path::PathBuf;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [base, work, rest @ ..] = args.as_slice() else {
-        return Err("usage: adaptation BASE.safetensors WORK_DIR [SEED [N_EVAL [MINUTES,...]]]".into());
+        return Err("usage: adaptation BASE.safetensors WORK_DIR [SEED [N_EVAL [MINUTES,... [LR [EPOCHS [PATIENCE]]]]]]".into());
     };
     let seed = rest.first().map_or(Ok(1), |s| s.parse())?;
     let mut plan = AdaptationPlan::issue(seed);
@@ -19,6 +20,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(m) = rest.get(2) {
         plan.minutes = m.split(',').map(str::parse).collect::<Result<_, _>>()?;
+    }
+    if let Some(lr) = rest.get(3) {
+        plan.finetune.lr = lr.parse()?;
+    }
+    if let Some(e) = rest.get(4) {
+        plan.finetune.epochs = e.parse()?;
+    }
+    if let Some(p) = rest.get(5) {
+        plan.finetune.patience = p.parse()?;
     }
     let base = deploy::ModelFile::load(&PathBuf::from(base))?;
     let profile = sim::Profile::baxter();

@@ -29,14 +29,14 @@ mod stat;
 pub use error::EvalError;
 pub use experiments::examples::{EefPaths, ExampleData, JointSeries, PregraspTrace};
 pub use experiments::{
-    adaptation, examples, main_table, payload_table, pregrasp, run_all, speed_sweep, Methods, PregraspGeometry,
-    Progress, Scale, Setup, AdaptationPlan,
+    adaptation, examples, main_table, payload_table, pregrasp, run_all, speed_sweep,
+    AdaptationPlan, Methods, PregraspGeometry, Progress, Scale, Setup,
 };
 pub use geometry::OrientedBox;
 pub use report::{write_report, REPORT_MD, RESULTS_JSON};
 pub use results::{
-    AdaptationRow, AdaptationSummary, Improvement, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results, RunInfo,
-    SpeedRow,
+    AdaptationRow, AdaptationSummary, Improvement, MethodSummary, PayloadRow, PregraspSummary,
+    PregraspTrial, Results, RunInfo, SpeedRow,
 };
 pub use schedule::{train_all, Learned, Trained};
 pub use simulate::{simulate, Metrics, Simulated};

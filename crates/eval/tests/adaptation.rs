@@ -21,7 +21,15 @@ fn base(profile: &Profile, dir: &std::path::Path) -> ModelFile {
         ..TrainConfig::quick(Arch::FinDwh)
     };
     let out = dir.join("fin_dwh.safetensors");
-    learn::train(Arch::FinDwh, &data, &cfg, None, &out, &RunOptions::default()).unwrap()
+    learn::train(
+        Arch::FinDwh,
+        &data,
+        &cfg,
+        None,
+        &out,
+        &RunOptions::default(),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -45,7 +53,10 @@ fn a_minute_of_payload_logs_fine_tunes_fin_dwh_and_is_scored_like_the_payload_ta
         ..AdaptationPlan::issue(SEED)
     };
     assert_eq!(plan.payload_kg, 1.1);
-    assert_ne!(plan.data_seed, SEED, "the logs are not the training set's motions");
+    assert_ne!(
+        plan.data_seed, SEED,
+        "the logs are not the training set's motions"
+    );
     let a = adaptation(&setup, &base, &plan, dir.path()).unwrap();
 
     // Independent path: Table III's machinery on the same first motions, with and without
@@ -78,12 +89,23 @@ fn a_minute_of_payload_logs_fine_tunes_fin_dwh_and_is_scored_like_the_payload_ta
     assert_eq!(tuned.norm, base.norm);
     let info = tuned.train.as_ref().unwrap();
     assert!(info.config["init_sha256"].is_string());
-    let logs = sim::dataset(&profile, 1.0, plan.data_seed, Mode::PositionWId, 1.1, |_, _| {});
+    let logs = sim::dataset(
+        &profile,
+        1.0,
+        plan.data_seed,
+        Mode::PositionWId,
+        1.1,
+        |_, _| {},
+    );
     let start = learn::prepare_finetune(Arch::FinDwh, &logs.unwrap(), &plan.finetune, &base)
         .unwrap()
         .initial_val_loss()
         .unwrap();
-    assert!(info.best_val_loss < start, "{} !< {start}", info.best_val_loss);
+    assert!(
+        info.best_val_loss < start,
+        "{} !< {start}",
+        info.best_val_loss
+    );
 }
 
 #[test]
@@ -127,5 +149,8 @@ fn a_bad_plan_or_base_is_refused_before_anything_runs() {
         ..issue
     };
     assert_eq!(what(&unloaded, &fc), "adaptation payload");
-    assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none(), "nothing written");
+    assert!(
+        std::fs::read_dir(dir.path()).unwrap().next().is_none(),
+        "nothing written"
+    );
 }

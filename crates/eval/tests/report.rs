@@ -5,8 +5,9 @@
 //! writes anything.
 
 use eval::{
-    write_report, AdaptationRow, AdaptationSummary, EefPaths, EvalError, ExampleData, Improvement, JointSeries, MethodSummary,
-    PayloadRow, PregraspSummary, PregraspTrace, PregraspTrial, Results, RunInfo, SpeedRow, Stat,
+    write_report, AdaptationRow, AdaptationSummary, EefPaths, EvalError, ExampleData, Improvement,
+    JointSeries, MethodSummary, PayloadRow, PregraspSummary, PregraspTrace, PregraspTrial, Results,
+    RunInfo, SpeedRow, Stat,
 };
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -519,7 +520,10 @@ fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_loa
     ] {
         assert!(md.contains(row), "REPORT.md lacks {row}:\n{md}");
     }
-    assert!(md.contains("after 5 minutes: **met** (18% above it)"), "{md}");
+    assert!(
+        md.contains("after 5 minutes: **met** (18% above it)"),
+        "{md}"
+    );
     let json = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
     let back: Results = serde_json::from_str(&json).unwrap();
     assert_eq!(back, results);

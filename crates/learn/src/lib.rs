@@ -27,5 +27,6 @@ pub use config::TrainConfig;
 pub use error::LearnError;
 pub use nets::Graph;
 pub use train::{
-    finetune, fit, prepare, prepare_finetune, resume, train, Epoch, Prepared, ProgressFn, RunOptions,
+    finetune, fit, prepare, prepare_finetune, resume, train, Epoch, Prepared, ProgressFn,
+    RunOptions,
 };

@@ -37,7 +37,15 @@ fn fin_dwh(ds: &record::Dataset, dir: &Path) -> ModelFile {
     )
     .unwrap();
     let out = dir.join("fd.safetensors");
-    train(Arch::FinDwh, ds, &cfg(Arch::FinDwh, 3), Some(&fin), &out, &QUIET).unwrap()
+    train(
+        Arch::FinDwh,
+        ds,
+        &cfg(Arch::FinDwh, 3),
+        Some(&fin),
+        &out,
+        &QUIET,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -92,10 +100,19 @@ fn a_finetune_is_deterministic_keeps_the_fin_and_records_its_init() {
     assert_eq!(info.config["init_sha256"], serde_json::json!(sha));
     assert_eq!(info.epochs, 3);
     assert_ne!(a.params, init.params, "the DWH part trained");
-    assert_eq!(a.fin, init.fin, "the FIN stays frozen, as in the initial model");
+    assert_eq!(
+        a.fin, init.fin,
+        "the FIN stays frozen, as in the initial model"
+    );
     assert_eq!(a.norm, init.norm, "standardisation kept");
     // A fresh run records no init at all (older files stay as they were).
-    assert!(init.train.as_ref().unwrap().config.get("init_sha256").is_none());
+    assert!(init
+        .train
+        .as_ref()
+        .unwrap()
+        .config
+        .get("init_sha256")
+        .is_none());
 }
 
 #[test]

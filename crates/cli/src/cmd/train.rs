@@ -4,6 +4,12 @@
 //! `--fast`: a budgeted run with a higher lr for the sequence models);
 //! any of them can be overridden. FIN-DWH takes a trained `--fin`, or trains one first
 //! (`<out stem>.fin.safetensors`).
+//!
+//! `--init` fine-tunes a trained model of the same architecture, robot, joints and dt instead
+//! (e.g. on a few minutes collected with a payload: `foresight train --model fin-dwh --data
+//! payload.fsd --init model.safetensors --out tuned.safetensors`): its weights, standardisation
+//! and (FIN-DWH) frozen FIN are the start, the options default to `TrainConfig::finetune`, and
+//! the written file records the initial file's SHA-256.
 
 use deploy::{Arch, DeployError, ModelFile};
 use learn::{Epoch, LearnError, RunOptions, TrainConfig};
@@ -25,6 +31,12 @@ pub struct Args {
     /// FIN-DWH: the trained FIN to freeze inside (default: train one first).
     #[arg(long)]
     fin: Option<PathBuf>,
+    /// Fine-tune this trained model (.safetensors) of the same --model, robot, joints and dt
+    /// instead of starting from random weights: its standardisation and (FIN-DWH) frozen FIN
+    /// are kept, and the options default to the fine-tune preset (a tenth of --fast's lr, at
+    /// most 100 epochs for sequence models, patience 10). The output records its SHA-256.
+    #[arg(long, conflicts_with = "fin")]
+    init: Option<PathBuf>,
     /// Short run: few epochs at 10× the learning rate.
     #[arg(long)]
     quick: bool,
@@ -84,6 +96,27 @@ pub enum TrainCmdError {
     },
     #[error("--out {0} is the dataset given with --data")]
     OutIsInput(PathBuf),
+    #[error("--init {}: {source}", path.display())]
+    InInit {
+        path: PathBuf,
+        #[source]
+        source: LearnError,
+    },
+    #[error("--out {0} is the model given with --init")]
+    OutIsInit(PathBuf),
+}
+
+/// What is wrong with the data or the options is named with the dataset's file.
+fn in_data(args: &Args, e: LearnError) -> TrainCmdError {
+    match e {
+        LearnError::Data(_) | LearnError::NonFinite { .. } | LearnError::Config(_) => {
+            TrainCmdError::InData {
+                path: args.data.clone(),
+                source: e,
+            }
+        }
+        e => TrainCmdError::Learn(e),
+    }
 }
 
 pub fn run(args: &Args) -> Result<(), TrainCmdError> {
@@ -100,14 +133,20 @@ pub fn run(args: &Args) -> Result<(), TrainCmdError> {
     if args.out == args.data {
         return Err(TrainCmdError::OutIsInput(args.out.clone()));
     }
+    if args.init.as_ref() == Some(&args.out) {
+        return Err(TrainCmdError::OutIsInit(args.out.clone()));
+    }
     learn::threads::configure(args.threads);
     learn::train::check_outputs(&args.out)?;
     let data = Dataset::load(&args.data)?;
     let fin = args.fin.as_deref().map(ModelFile::load).transpose()?;
+    let init = args.init.as_deref().map(ModelFile::load).transpose()?;
     let base = if args.quick {
         TrainConfig::quick(args.model)
     } else if args.fast {
         TrainConfig::fast(args.model)
+    } else if init.is_some() {
+        TrainConfig::finetune(args.model)
     } else {
         TrainConfig::paper(args.model)
     };
@@ -120,6 +159,7 @@ pub fn run(args: &Args) -> Result<(), TrainCmdError> {
         patience: args.patience.unwrap_or(base.patience),
         seed: args.seed,
         train_fin: args.train_fin,
+        init_sha256: None,
     };
     let bar = crate::progress::Bars::new().epochs(args.model.name(), cfg.epochs as u64);
     if args.quiet {
@@ -139,19 +179,20 @@ pub fn run(args: &Args) -> Result<(), TrainCmdError> {
         resume: args.resume,
     };
     let start = std::time::Instant::now();
-    let m =
-        learn::train(args.model, &data, &cfg, fin.as_ref(), &args.out, &opts).map_err(
-            |e| match e {
-                // What is wrong with the data or the options is named with the dataset's file.
-                LearnError::Data(_) | LearnError::NonFinite { .. } | LearnError::Config(_) => {
-                    TrainCmdError::InData {
-                        path: args.data.clone(),
-                        source: e,
-                    }
-                }
-                e => TrainCmdError::Learn(e),
-            },
-        )?;
+    let trained = match (&init, &args.init) {
+        (Some(m), Some(path)) => learn::finetune(args.model, &data, &cfg, m, &args.out, &opts)
+            .map_err(|e| match e {
+                // What does not fit is named with the initial model's file.
+                LearnError::InitMismatch { .. } => TrainCmdError::InInit {
+                    path: path.clone(),
+                    source: e,
+                },
+                e => in_data(args, e),
+            }),
+        _ => learn::train(args.model, &data, &cfg, fin.as_ref(), &args.out, &opts)
+            .map_err(|e| in_data(args, e)),
+    };
+    let m = trained?;
     bar.finish();
     let Some(info) = m.train.as_ref() else {
         unreachable!("learn::train records its provenance")
@@ -161,8 +202,11 @@ pub fn run(args: &Args) -> Result<(), TrainCmdError> {
     } else {
         String::new()
     };
+    let from = args.init.as_ref().map_or(String::new(), |p| {
+        format!(", fine-tuned from {}", p.display())
+    });
     println!(
-        "{}: {} parameters, {} epochs, best validation MSE {:.4e} (epoch {}){lti}, {:.1} s -> {}",
+        "{}: {} parameters, {} epochs, best validation MSE {:.4e} (epoch {}){lti}{from}, {:.1} s -> {}",
         m.arch,
         m.params.count(),
         info.epochs,

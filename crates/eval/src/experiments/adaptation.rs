@@ -158,14 +158,29 @@ pub fn adaptation(
                 source: Box::new(source),
             })?;
         (setup.progress)(&tune, 1, 1);
-        let (epochs, best_epoch) = tuned.train.as_ref().map_or((0, 0), |t| (t.epochs, t.best_epoch));
+        let (epochs, best_epoch) = tuned
+            .train
+            .as_ref()
+            .map_or((0, 0), |t| (t.epochs, t.best_epoch));
         rows.push(AdaptationRow {
             minutes,
             trajectories: data.records.len(),
             epochs,
             best_epoch,
-            payload: fin_dwh_pos(setup, &loaded, &tuned, &format!("{label}: payload"), &motions)?,
-            no_payload: fin_dwh_pos(setup, &free, &tuned, &format!("{label}: no payload"), &motions)?,
+            payload: fin_dwh_pos(
+                setup,
+                &loaded,
+                &tuned,
+                &format!("{label}: payload"),
+                &motions,
+            )?,
+            no_payload: fin_dwh_pos(
+                setup,
+                &free,
+                &tuned,
+                &format!("{label}: no payload"),
+                &motions,
+            )?,
         });
     }
     Ok(AdaptationSummary {
