@@ -79,7 +79,11 @@ impl TrainConfig {
     /// a payload): [`TrainConfig::fast`]'s batch and L2 at a tenth of its learning rate, so the
     /// first steps refine the initial weights instead of undoing them, with at most 100 epochs
     /// (sequence models; FC and FIN 20) and patience 10 (4): a few minutes of data make short
-    /// epochs whose validation loss flattens early. FIN-DWH keeps its FIN frozen.
+    /// epochs whose validation loss flattens early. FIN-DWH keeps its FIN frozen. Measured on
+    /// the payload study (a 45-minute FIN-DWH of seed 1, 1–10 minutes at 1.1 kg, 20 motions):
+    /// lr 1e-3 (200 epochs) and 3e-3 (300 epochs) gave payload errors within 6 % of these
+    /// (3e-3: 6 % lower after 10 minutes, 5 % higher after 1) and raised the no-payload error
+    /// more.
     pub fn finetune(arch: Arch) -> TrainConfig {
         let fast = TrainConfig::fast(arch);
         TrainConfig {
