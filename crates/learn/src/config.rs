@@ -34,6 +34,12 @@ pub struct TrainConfig {
         skip_serializing_if = "is_paper_lookahead"
     )]
     pub lookahead: usize,
+    /// Fine-tunes only: SHA-256 (hex) of the model file's bytes the run started from, so a
+    /// fine-tuned file says it is one and which file it came from (`sha256sum` of that file).
+    /// Set by [`crate::finetune`] from its initial model; a fresh run has none, and then the
+    /// key is absent from the JSON, so older files and checkpoints read and write unchanged.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub init_sha256: Option<String>,
 }
 
 fn paper_lookahead() -> usize {
@@ -58,6 +64,7 @@ impl TrainConfig {
             train_fin: false,
             tail_s: 0.0,
             lookahead: paper_lookahead(),
+            init_sha256: None,
         }
     }
 
@@ -86,6 +93,25 @@ impl TrainConfig {
             lr: 10.0 * arch.paper_lr(),
             patience: 5,
             ..TrainConfig::paper(arch)
+        }
+    }
+
+    /// Fine-tuning an already trained `arch` on a little new data (e.g. minutes recorded with
+    /// a payload): [`TrainConfig::fast`]'s batch and L2 at a tenth of its learning rate, so the
+    /// first steps refine the initial weights instead of undoing them, with at most 100 epochs
+    /// (sequence models; FC and FIN 20) and patience 10 (4): a few minutes of data make short
+    /// epochs whose validation loss flattens early. FIN-DWH keeps its FIN frozen. Measured on
+    /// the payload study (a 45-minute FIN-DWH of seed 1, 1–10 minutes at 1.1 kg, 20 motions):
+    /// lr 1e-3 (200 epochs) and 3e-3 (300 epochs) gave payload errors within 6 % of these
+    /// (3e-3: 6 % lower after 10 minutes, 5 % higher after 1) and raised the no-payload error
+    /// more.
+    pub fn finetune(arch: Arch) -> TrainConfig {
+        let fast = TrainConfig::fast(arch);
+        TrainConfig {
+            lr: fast.lr / 10.0,
+            epochs: if arch.is_sequence() { 100 } else { 20 },
+            patience: if arch.is_sequence() { 10 } else { 4 },
+            ..fast
         }
     }
 
@@ -122,16 +148,22 @@ impl TrainConfig {
         serde_json::to_value(self).expect("plain data serialises")
     }
 
-    /// The options that differ between `self` and `other`, as `name: old → new`, ignoring
-    /// `epochs` (a resumed run may extend it).
+    /// The options that differ between `self` and `other`, as `name: old → new` (`none` for
+    /// an option one side leaves out, such as a fresh run's `init_sha256`), ignoring `epochs`
+    /// (a resumed run may extend it).
     pub fn differences(&self, other: &TrainConfig) -> Vec<String> {
         let (a, b) = (self.to_json(), other.to_json());
         let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
             return Vec::new();
         };
-        a.iter()
-            .filter(|(k, v)| k.as_str() != "epochs" && b.get(k.as_str()) != Some(v))
-            .map(|(k, v)| format!("{k}: {v} → {}", b[k.as_str()]))
+        let none = serde_json::Value::String("none".into());
+        let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+        keys.into_iter()
+            .filter(|k| k.as_str() != "epochs" && a.get(*k) != b.get(*k))
+            .map(|k| {
+                let (x, y) = (a.get(k).unwrap_or(&none), b.get(k).unwrap_or(&none));
+                format!("{k}: {x} → {y}")
+            })
             .collect()
     }
 }

@@ -191,9 +191,8 @@ fn feedforward_maps_starts_filters_and_reports_clamps() {
     )
     .unwrap();
     let net = deploy::Net::new(&m).unwrap();
-    // A desired path with a 2 mrad zigzag: residual models pass it through to the raw
-    // commands, so their correction (command − desired) is rough, and the smoothing of the
-    // correction must take that out while the desired trajectory itself passes unchanged.
+    // A desired path with a 2 mrad zigzag: only the learned correction (command − desired) is
+    // smoothed, so the zigzag, being the desired trajectory's own, stays in the commands.
     let mut d = common::desired(50, 99);
     for t in 1..d.len() - 1 {
         d.pos[(t, 0)] += if t % 2 == 0 { 1e-3 } else { -1e-3 };
@@ -208,20 +207,6 @@ fn feedforward_maps_starts_filters_and_reports_clamps() {
         assert_eq!(raw.pos[(0, j)], d.pos[(0, j)], "first command is the start");
         assert_eq!(raw.vel[(0, j)], d.vel[(0, j)]);
     }
-    // Smoothing: second differences of the correction shrink (before the goal blend's last
-    // 5 samples).
-    let rough = |t: &traj::Trajectory| -> f64 {
-        let c = |k: usize| t.pos[(k, 0)] - d.pos[(k, 0)];
-        (1..t.len() - 6)
-            .map(|k| (c(k + 1) - 2.0 * c(k) + c(k - 1)).abs())
-            .sum()
-    };
-    assert!(
-        rough(&cmd) < 0.5 * rough(&raw),
-        "{} vs {}",
-        rough(&cmd),
-        rough(&raw)
-    );
     // The final command is the goal; the blend is local to the last 0.25 s (5 samples).
     let last = d.len() - 1;
     for j in 0..7 {

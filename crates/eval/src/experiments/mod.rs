@@ -8,6 +8,7 @@
 //! thread count. Feed-forward is computed sequentially so its timing is not disturbed by
 //! plant runs on other cores.
 
+pub mod adaptation;
 pub mod examples;
 mod execute;
 pub mod ilc;
@@ -20,6 +21,7 @@ pub mod pregrasp;
 mod setup;
 mod speed;
 
+pub use adaptation::{adaptation, AdaptationPlan};
 pub use examples::examples;
 pub use kinds::{kinds_suite, mix_study, MixRow, MixStudy};
 pub use lookahead::{lookahead_study, LookaheadEpoch};
@@ -184,6 +186,7 @@ pub fn run_all(
         kinds: Some(kinds),
         lookahead: None,
         mixes: None,
+        adaptation: None,
     };
     Ok((results, ex))
 }
