@@ -203,6 +203,25 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
     let (mut results, examples) = eval::run_all(&setup, &trained.per_seed(), &scale)?;
     bar.finish_with_message("evaluate: done");
 
+    // Payload adaptation: the primary FIN-DWH fine-tuned on 1, 2, 5, 10 minutes of 1.1 kg logs
+    // (--quick: 1 and 2 minutes, 3 motions, a few epochs).
+    let fin_dwh = trained
+        .get(eval::Learned::FinDwh, args.seed)
+        .ok_or(EvalError::MissingModel {
+            experiment: "payload adaptation",
+            model: "fin_dwh",
+        })?;
+    let mut plan = eval::AdaptationPlan::issue(args.seed);
+    if args.quick {
+        plan.minutes = vec![1.0, 2.0];
+        plan.n_eval = 3;
+        plan.finetune.epochs = 5;
+    }
+    let spin = bars.spinner("adapt: FIN-DWH fine-tuned on payload logs");
+    results.adaptation = Some(eval::adaptation(&setup, fin_dwh, &plan, &work)?);
+    spin.finish_with_message("adapt: done");
+    let main_s = start.elapsed().as_secs_f64();
+
     // 5. The extended studies.
     if args.extended {
         let t = Instant::now();
@@ -264,7 +283,7 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
         );
     }
     println!(
-        "report: {} ({:.0} s)",
+        "report: {} ({:.0} s; the main run without --extended's studies: {main_s:.0} s)",
         out.join(eval::REPORT_MD).display(),
         start.elapsed().as_secs_f64()
     );
