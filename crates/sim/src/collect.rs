@@ -97,8 +97,7 @@ pub fn dataset(
     payload_kg: f64,
     progress: impl Fn(usize, usize) + Sync,
 ) -> Result<Dataset, SimError> {
-    let run = (mode, payload_kg, seed);
-    Ok(dataset_with(profile, minutes, &Mix::default(), run, None, progress)?.0)
+    mixed_dataset(profile, &Mix::default(), minutes, seed, mode, payload_kg, progress)
 }
 
 /// [`dataset`] with the training motions of the kinds of `mix` in its shares of robot time
