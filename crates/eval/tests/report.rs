@@ -631,3 +631,43 @@ fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_loa
         "{e}"
     );
 }
+
+#[test]
+fn the_mix_table_names_the_mix_whose_worst_kind_is_best() {
+    let kind = |name: &str, f: f64| eval::KindRow {
+        kind: name.into(),
+        speed: 1.0,
+        methods: BTreeMap::from([("fin_dwh".to_string(), method_summary_with_improvement(f))]),
+    };
+    let row = |mix: &str, a: f64, b: f64| eval::MixRow {
+        mix: mix.into(),
+        trajectories: 9,
+        suite: eval::KindsSummary {
+            n: 30,
+            speed: 1.0,
+            kinds: vec![kind("functional", a), kind("line", b)],
+        },
+    };
+    let mut results = synthetic();
+    // Improvements 100 (1 − f): the first mix is better on functional motions (+70 % against
+    // +60 %) but worse on lines (+20 % against +50 %), so the second generalises better.
+    results.mixes = Some(vec![
+        row("functional=1", 0.3, 0.8),
+        row("functional=0.5,line=0.5", 0.4, 0.5),
+    ]);
+    let dir = tempfile::tempdir().unwrap();
+    write_report(dir.path(), &results, None).unwrap();
+    let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
+    assert!(
+        md.contains("| Training mix | trajectories | functional | line | worst kind |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| `functional=1` | 9 | +70% | +20% | +20% |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("Best: `functional=0.5,line=0.5` (worst kind +50%)."),
+        "{md}"
+    );
+}
