@@ -221,6 +221,8 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
     results.adaptation = Some(eval::adaptation(&setup, fin_dwh, &plan, &work)?);
     spin.finish_with_message("adapt: done");
     let main_s = start.elapsed().as_secs_f64();
+    // The main report first, so a long extended study that fails leaves it written.
+    eval::write_report(&out, &results, Some(&examples))?;
 
     // 5. The extended studies.
     if args.extended {
@@ -269,8 +271,8 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
             "extended: training-mix study ({:.0} s)",
             t.elapsed().as_secs_f64()
         ));
+        eval::write_report(&out, &results, Some(&examples))?;
     }
-    eval::write_report(&out, &results, Some(&examples))?;
 
     if let (Some(b), Some(f)) = (
         results.methods.get("baseline"),
