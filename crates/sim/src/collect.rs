@@ -97,7 +97,15 @@ pub fn dataset(
     payload_kg: f64,
     progress: impl Fn(usize, usize) + Sync,
 ) -> Result<Dataset, SimError> {
-    mixed_dataset(profile, &Mix::default(), minutes, seed, mode, payload_kg, progress)
+    mixed_dataset(
+        profile,
+        &Mix::default(),
+        minutes,
+        seed,
+        mode,
+        payload_kg,
+        progress,
+    )
 }
 
 /// [`dataset`] with the training motions of the kinds of `mix` in its shares of robot time
