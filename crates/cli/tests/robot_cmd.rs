@@ -3,7 +3,7 @@
 
 use serde_json::Value;
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 
 /// `<repo root>/tests/fixtures/<rel>`: the reference data the repository carries.
 fn fixture(rel: &str) -> PathBuf {
@@ -26,8 +26,11 @@ fn baxter_urdf() -> PathBuf {
     fixture("robots/baxter.urdf")
 }
 
+mod common;
 #[path = "../../../tests/shared/mod.rs"]
 mod shared;
+
+use common::run;
 
 /// Where the project's data folder is present, its copies must equal the fixtures.
 #[test]
@@ -41,13 +44,6 @@ fn fixtures_equal_the_data_folder_copies_when_present() {
     ] {
         shared::matches_upstream_if_present(&fixture(rel), upstream);
     }
-}
-
-fn foresight(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_foresight"))
-        .args(args)
-        .output()
-        .expect("run foresight")
 }
 
 fn flat(v: &Value) -> Vec<f64> {
@@ -86,7 +82,7 @@ fn json_of(out: &Output) -> Value {
 #[test]
 fn zero_configuration_matches_pinocchio() {
     let want = &pinocchio()["zero_configuration"];
-    let got = json_of(&foresight(&["robot", "--json", "--mass-matrix"]));
+    let got = json_of(&run(&["robot", "--json", "--mass-matrix"]));
     assert_eq!(got["joints"][0], "left_s0");
     assert_eq!(got["joints"].as_array().unwrap().len(), 7);
     assert_eq!(got["fk"]["frame"], "left_gripper");
@@ -105,7 +101,7 @@ fn zero_configuration_matches_pinocchio() {
     assert_close("mass matrix", &got["mass_matrix"], &want["mass_matrix"]);
     assert!(got.get("rnea").is_none() && got.get("aba").is_none());
     // M is opt-in.
-    let plain = json_of(&foresight(&["robot", "--json"]));
+    let plain = json_of(&run(&["robot", "--json"]));
     assert!(plain.get("mass_matrix").is_none());
     assert_close("gravity", &plain["gravity"], &want["gravity_tau"]);
 }
@@ -120,7 +116,7 @@ fn sample_with_dynamics_from_the_urdf() {
         csv(&want["a"]),
         csv(&want["aba_tau_in"]),
     );
-    let got = json_of(&foresight(&[
+    let got = json_of(&run(&[
         "robot",
         "--urdf",
         urdf.to_str().unwrap(),
@@ -159,7 +155,7 @@ fn sample_with_dynamics_from_the_urdf() {
 }
 
 fn assert_fails_with(args: &[&str], needle: &str) {
-    let out = foresight(args);
+    let out = run(args);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{args:?} must fail");
     assert!(
@@ -208,7 +204,7 @@ fn bad_input_is_a_clear_error() {
 
 #[test]
 fn a_missing_file_is_named_with_its_cause_said_once() {
-    let out = foresight(&[
+    let out = run(&[
         "export",
         "/nonexistent/data.fsd",
         "--out",
@@ -234,7 +230,7 @@ fn sawyer_matches_pinocchio() {
     let from_urdf = ["--urdf", urdf, "--base", "base", "--tip", "right_hand"];
     let zero = &v["zero_configuration"];
     for source in [&["sawyer"][..], &from_urdf[..]] {
-        let out = foresight(&[&["robot"], source, &["--json", "--mass-matrix"]].concat());
+        let out = run(&[&["robot"], source, &["--json", "--mass-matrix"]].concat());
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(
             stderr.matches("warning: inertia of link").count(),
@@ -266,7 +262,7 @@ fn sawyer_matches_pinocchio() {
         ],
     ]
     .concat();
-    let got = json_of(&foresight(&args));
+    let got = json_of(&run(&args));
     let want_fk = &want["fk"]["right_l6"];
     assert_close("position", &got["fk"]["position"], &want_fk["position"]);
     assert_close("rotation", &got["fk"]["rotation"], &want_fk["rotation"]);
@@ -297,17 +293,11 @@ fn ik_round_trip_through_fk() {
             ];
             let rpy = rpy.map(|x| format!("{x:?}")).join(",");
             let xyz = csv(&want["position"]);
-            let got = json_of(&foresight(&[
+            let got = json_of(&run(&[
                 "robot", "ik", arm, "--xyz", &xyz, "--rpy", &rpy, "--json",
             ]));
             assert!(got["position_error"].as_f64().unwrap() <= 1e-6);
-            let check = json_of(&foresight(&[
-                "robot",
-                arm,
-                "--q",
-                &csv(&got["q"]),
-                "--json",
-            ]));
+            let check = json_of(&run(&["robot", arm, "--q", &csv(&got["q"]), "--json"]));
             for (g, w) in flat(&check["fk"]["position"])
                 .iter()
                 .zip(flat(&want["position"]))
@@ -342,7 +332,7 @@ fn ik_errors_are_clear() {
         &["robot", "ik", "--xyz", "0.5,0.5,0.2", "--tolerance", "0"],
         "must be positive",
     );
-    let text = foresight(&["robot", "ik", "baxter", "--xyz", "0.6,0.6,0.2"]);
+    let text = run(&["robot", "ik", "baxter", "--xyz", "0.6,0.6,0.2"]);
     assert!(text.status.success());
     let stdout = String::from_utf8_lossy(&text.stdout);
     assert!(
@@ -417,7 +407,7 @@ fn long_chain_is_bounded() {
     let args = [
         "robot", "--urdf", path, "--base", "l0", "--tip", &tip, "--json",
     ];
-    let out = foresight(&args);
+    let out = run(&args);
     assert!(out.stdout.len() < 1 << 20, "{} bytes", out.stdout.len());
     let got = json_of(&out);
     assert_eq!(got["joints"].as_array().unwrap().len(), n);

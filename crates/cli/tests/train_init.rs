@@ -2,38 +2,11 @@
 //! model, and an initial model of another architecture or robot, or one that would be
 //! overwritten, is refused with the file named and nothing written.
 
+mod common;
+
+use common::{ok, refused, s};
 use deploy::ModelFile;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn run<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_foresight"))
-        .args(args)
-        .output()
-        .expect("run foresight")
-}
-
-fn ok<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(args: &[S]) -> String {
-    let out = run(args);
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success(),
-        "foresight {args:?} failed:\n{text}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    text
-}
-
-/// The error message of a run that must fail.
-fn refused<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(args: &[S]) -> String {
-    let out = run(args);
-    assert!(!out.status.success(), "foresight {args:?} succeeded");
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 temp path")
-}
 
 #[test]
 fn train_init_fine_tunes_a_model_and_refuses_one_that_does_not_fit() {

@@ -1,8 +1,10 @@
 //! A user's own arm, which exists only in this test: a 3-joint URDF and a profile TOML that
 //! names it, through plan → collect → train → feedforward → simulate, with the binary.
 
+mod common;
+
+use common::{ok, s};
 use serde_json::Value;
-use std::path::Path;
 use std::process::Command;
 
 const URDF: &str = r#"<?xml version="1.0"?>
@@ -93,24 +95,6 @@ timeout_s = 3.0
 max_speed = 60.0
 "#;
 
-fn foresight(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_foresight"))
-        .args(args)
-        .output()
-        .expect("run foresight");
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success(),
-        "foresight {args:?} failed:\n{text}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    text
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 temp path")
-}
-
 #[test]
 fn a_urdf_arm_goes_from_plan_to_simulated_feedforward() {
     let dir = tempfile::tempdir().unwrap();
@@ -121,7 +105,7 @@ fn a_urdf_arm_goes_from_plan_to_simulated_feedforward() {
     let p = s(&profile);
 
     let plan = d.join("plan");
-    foresight(&[
+    ok(&[
         "plan",
         "--profile",
         p,
@@ -136,7 +120,7 @@ fn a_urdf_arm_goes_from_plan_to_simulated_feedforward() {
     assert!(desired.exists());
 
     let data = d.join("train.fsd");
-    foresight(&[
+    ok(&[
         "collect",
         "--profile",
         p,
@@ -146,7 +130,7 @@ fn a_urdf_arm_goes_from_plan_to_simulated_feedforward() {
         s(&data),
     ]);
     let model = d.join("dwh.safetensors");
-    foresight(&[
+    ok(&[
         "train",
         "--model",
         "dwh",
@@ -158,7 +142,7 @@ fn a_urdf_arm_goes_from_plan_to_simulated_feedforward() {
         s(&model),
     ]);
     let commands = d.join("commands.csv");
-    foresight(&[
+    ok(&[
         "feedforward",
         "--model",
         s(&model),
@@ -170,7 +154,7 @@ fn a_urdf_arm_goes_from_plan_to_simulated_feedforward() {
     let run = |extra: &[&str]| -> Value {
         let mut args = vec!["simulate", "--profile", p, "--in", s(&desired), "--json"];
         args.extend_from_slice(extra);
-        serde_json::from_str(foresight(&args).trim()).unwrap()
+        serde_json::from_str(ok(&args).trim()).unwrap()
     };
     let baseline = run(&[]);
     let learned = run(&[
@@ -196,7 +180,7 @@ fn a_urdf_arm_goes_from_plan_to_simulated_feedforward() {
 
     // The model knows its robot: a forward model is refused for feed-forward.
     let fin = d.join("fin.safetensors");
-    foresight(&[
+    ok(&[
         "train",
         "--model",
         "fin",

@@ -1,7 +1,7 @@
 //! The payload-adaptation study (issue 13) from a trained FIN-DWH file, printed as JSON:
 //!
 //! `cargo run --release -p eval --example adaptation -- BASE.safetensors WORK_DIR [SEED [N_EVAL
-//! [MINUTES,... [LR [EPOCHS [PATIENCE]]]]]]` (defaults: seed 1, as `foresight reproduce`; 20
+//! [MINUTES,... [LR [EPOCHS [PATIENCE [BATCH [LR_FINAL [TRAIN_FIN]]]]]]]]]` (defaults: seed 1, as `foresight reproduce`; 20
 //! motions; 1,2,5,10 minutes at 1.1 kg; `TrainConfig::finetune`). Fine-tuned models go to
 //! WORK_DIR.
 
@@ -11,7 +11,7 @@ use std::path::PathBuf;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [base, work, rest @ ..] = args.as_slice() else {
-        return Err("usage: adaptation BASE.safetensors WORK_DIR [SEED [N_EVAL [MINUTES,... [LR [EPOCHS [PATIENCE]]]]]]".into());
+        return Err("usage: adaptation BASE.safetensors WORK_DIR [SEED [N_EVAL [MINUTES,... [LR [EPOCHS [PATIENCE [BATCH [LR_FINAL [TRAIN_FIN]]]]]]]]]".into());
     };
     let seed = rest.first().map_or(Ok(1), |s| s.parse())?;
     let mut plan = AdaptationPlan::issue(seed);
@@ -29,6 +29,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(p) = rest.get(5) {
         plan.finetune.patience = p.parse()?;
+    }
+    if let Some(b) = rest.get(6) {
+        plan.finetune.batch = b.parse()?;
+    }
+    if let Some(f) = rest.get(7) {
+        plan.finetune.lr_final = Some(f.parse()?);
+    }
+    if let Some(t) = rest.get(8) {
+        plan.finetune.train_fin = t.parse()?;
     }
     let base = deploy::ModelFile::load(&PathBuf::from(base))?;
     let profile = sim::Profile::baxter();

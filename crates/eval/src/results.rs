@@ -75,15 +75,9 @@ pub struct SeedSpread {
 impl SeedSpread {
     /// The spread of per-seed means `means` (one row per seed).
     pub fn of(seeds: Vec<u64>, means: Vec<[f64; 4]>) -> SeedSpread {
-        let n = means.len() as f64;
-        let mut sd = [0.0; 4];
-        if means.len() > 1 {
-            for (k, s) in sd.iter_mut().enumerate() {
-                let mean = means.iter().map(|m| m[k]).sum::<f64>() / n;
-                let ss = means.iter().map(|m| (m[k] - mean).powi(2)).sum::<f64>();
-                *s = (ss / (n - 1.0)).sqrt();
-            }
-        }
+        let sd = std::array::from_fn(|k| {
+            crate::stat::sd(&means.iter().map(|m| m[k]).collect::<Vec<_>>())
+        });
         SeedSpread { seeds, means, sd }
     }
 

@@ -60,10 +60,19 @@ impl Stat {
         }
         let n = samples.len() as f64;
         let mean = samples.iter().sum::<f64>() / n;
-        let var = samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
-        let ci95 = t_quantile_975(samples.len() - 1) * (var / n).sqrt();
+        let ci95 = t_quantile_975(samples.len() - 1) * sd(samples) / n.sqrt();
         Ok(Stat { mean, ci95 })
     }
+}
+
+/// Sample standard deviation of `samples` (divisor n − 1); 0 for fewer than two.
+pub fn sd(samples: &[f64]) -> f64 {
+    if samples.len() < 2 {
+        return 0.0;
+    }
+    let n = samples.len() as f64;
+    let mean = samples.iter().sum::<f64>() / n;
+    (samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
 }
 
 /// Improvement of `method` over `baseline` in percent: 100 (b − m) / b; positive means a smaller

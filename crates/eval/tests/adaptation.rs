@@ -3,14 +3,14 @@
 //! training generator's, and the fine-tuned file starts from the base, keeps its FIN and
 //! improves on the payload logs.
 
+mod common;
+
 use deploy::{Arch, ModelFile};
-use eval::{adaptation, payload_table, AdaptationPlan, EvalError, Methods, Setup};
+use eval::{adaptation, payload_table, AdaptationPlan, EvalError, Methods};
 use learn::{RunOptions, TrainConfig};
 use sim::{Mode, Profile};
 
 const SEED: u64 = 2024;
-
-fn quiet(_: &str, _: usize, _: usize) {}
 
 /// A FIN-DWH trained for a few epochs on a minute without payload.
 fn base(profile: &Profile, dir: &std::path::Path) -> ModelFile {
@@ -35,11 +35,7 @@ fn base(profile: &Profile, dir: &std::path::Path) -> ModelFile {
 #[test]
 fn a_minute_of_payload_logs_fine_tunes_fin_dwh_and_is_scored_like_the_payload_table() {
     let profile = Profile::baxter();
-    let setup = Setup {
-        profile: &profile,
-        seed: SEED,
-        progress: &quiet,
-    };
+    let setup = common::setup(&profile, SEED);
     let dir = tempfile::tempdir().unwrap();
     let base = base(&profile, dir.path());
     let plan = AdaptationPlan {
@@ -111,11 +107,7 @@ fn a_minute_of_payload_logs_fine_tunes_fin_dwh_and_is_scored_like_the_payload_ta
 #[test]
 fn a_bad_plan_or_base_is_refused_before_anything_runs() {
     let profile = Profile::baxter();
-    let setup = Setup {
-        profile: &profile,
-        seed: SEED,
-        progress: &quiet,
-    };
+    let setup = common::setup(&profile, SEED);
     let dir = tempfile::tempdir().unwrap();
     let fc = deploy::testing::model(Arch::Fc, 7, 1);
     let issue = AdaptationPlan::issue(SEED);

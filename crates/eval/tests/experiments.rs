@@ -3,34 +3,26 @@
 //! the calibration protocol measures on the same motions and seed, and results must not
 //! depend on the number of threads.
 
+mod common;
+
 use eval::{improvement_pct, main_table, EvalError, Methods, Scale, Setup};
 use sim::{Mode, Profile};
 
 const SEED: u64 = 2024;
 
-fn quiet(_: &str, _: usize, _: usize) {}
-
 #[test]
 fn baseline_matches_the_calibration_protocol_and_threads_do_not_matter() {
     let profile = Profile::baxter();
-    let setup = Setup {
-        profile: &profile,
-        seed: SEED,
-        progress: &quiet,
-    };
+    let setup = common::setup(&profile, SEED);
     let motions = eval::calibrate::eval_motions(&profile, 4, 1.0, SEED).unwrap();
-    let pool = |n| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .unwrap()
-    };
-    let one = pool(1)
-        .install(|| main_table(&setup, &[(SEED, Methods::default())], &motions))
-        .unwrap();
-    let three = pool(3)
-        .install(|| main_table(&setup, &[(SEED, Methods::default())], &motions))
-        .unwrap();
+    let one = common::on_threads(1, || {
+        main_table(&setup, &[(SEED, Methods::default())], &motions)
+    })
+    .unwrap();
+    let three = common::on_threads(3, || {
+        main_table(&setup, &[(SEED, Methods::default())], &motions)
+    })
+    .unwrap();
     assert_eq!(one, three, "results depend on the thread count");
     assert_eq!(
         one.keys().collect::<Vec<_>>(),
@@ -66,11 +58,7 @@ fn baseline_matches_the_calibration_protocol_and_threads_do_not_matter() {
 #[test]
 fn experiments_that_need_fin_dwh_say_so_and_bad_scales_are_rejected() {
     let profile = Profile::baxter();
-    let setup = Setup {
-        profile: &profile,
-        seed: SEED,
-        progress: &quiet,
-    };
+    let setup = common::setup(&profile, SEED);
     let err = eval::speed_sweep(&setup, &Methods::default(), &[1.0], 2).unwrap_err();
     assert!(
         matches!(
@@ -137,11 +125,7 @@ fn identity_fc(joints: Vec<String>, dt: f64) -> deploy::ModelFile {
 #[test]
 fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
     let profile = Profile::baxter();
-    let setup = Setup {
-        profile: &profile,
-        seed: SEED,
-        progress: &quiet,
-    };
+    let setup = common::setup(&profile, SEED);
     let motions = eval::calibrate::eval_motions(&profile, 3, 1.0, SEED).unwrap();
     // A network whose correction is a constant 3 mrad on every joint position.
     let mut model = identity_fc(motions[0].traj.joints.clone(), motions[0].traj.dt);
@@ -230,11 +214,7 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
 #[test]
 fn a_method_trained_with_several_seeds_is_averaged_per_trajectory_with_its_spread() {
     let profile = Profile::baxter();
-    let setup = Setup {
-        profile: &profile,
-        seed: SEED,
-        progress: &quiet,
-    };
+    let setup = common::setup(&profile, SEED);
     let motions = eval::calibrate::eval_motions(&profile, 3, 1.0, SEED).unwrap();
     let identity = identity_fc(motions[0].traj.joints.clone(), motions[0].traj.dt);
     // A second "seed" that commands 3 mrad above the desired positions while moving.
@@ -295,11 +275,7 @@ fn a_method_trained_with_several_seeds_is_averaged_per_trajectory_with_its_sprea
 #[test]
 fn pregrasp_boxes_sit_just_beyond_the_desired_goal() {
     let profile = Profile::baxter();
-    let setup = Setup {
-        profile: &profile,
-        seed: SEED,
-        progress: &quiet,
-    };
+    let setup = common::setup(&profile, SEED);
     let motions = eval::calibrate::eval_motions(&profile, 1, 1.0, SEED).unwrap();
     let model = identity_fc(motions[0].traj.joints.clone(), motions[0].traj.dt);
     let methods = Methods {

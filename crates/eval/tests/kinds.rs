@@ -3,34 +3,20 @@
 //! figures measure on the main table's motions, thread independence, a mix study that trains
 //! and evaluates, and the report section with its two verdicts.
 
-use eval::{kinds_suite, mix_study, Learned, Methods, MixStudy, Results, Setup};
+mod common;
+
+use eval::{kinds_suite, mix_study, Learned, Methods, MixStudy, Results};
 use sim::{Mode, Profile};
 use traj::{Kind, Mix};
 
 const SEED: u64 = 31;
 
-fn quiet(_: &str, _: usize, _: usize) {}
-
 #[test]
 fn suite_covers_every_kind_and_its_functional_baseline_is_the_calibration_one() {
     let profile = Profile::baxter();
-    let setup = Setup {
-        profile: &profile,
-        seed: SEED,
-        progress: &quiet,
-    };
-    let pool = |n| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .unwrap()
-    };
-    let one = pool(1)
-        .install(|| kinds_suite(&setup, &Methods::default(), 2, 1.0))
-        .unwrap();
-    let two = pool(2)
-        .install(|| kinds_suite(&setup, &Methods::default(), 2, 1.0))
-        .unwrap();
+    let setup = common::setup(&profile, SEED);
+    let one = common::on_threads(1, || kinds_suite(&setup, &Methods::default(), 2, 1.0)).unwrap();
+    let two = common::on_threads(2, || kinds_suite(&setup, &Methods::default(), 2, 1.0)).unwrap();
     assert_eq!(one, two, "the suite depends on the thread count");
     let names: Vec<&str> = one.kinds.iter().map(|k| k.kind.as_str()).collect();
     assert_eq!(names, Kind::ALL.map(|k| k.name()));
@@ -70,11 +56,7 @@ fn tiny(m: Learned, seed: u64) -> learn::TrainConfig {
 #[test]
 fn mix_study_trains_on_each_mix_and_reports_fin_dwh_per_kind() {
     let profile = Profile::baxter();
-    let setup = Setup {
-        profile: &profile,
-        seed: SEED,
-        progress: &quiet,
-    };
+    let setup = common::setup(&profile, SEED);
     let work = std::env::temp_dir().join(format!("foresight_mix_study_{}", std::process::id()));
     std::fs::create_dir_all(&work).unwrap();
     let mixed: Mix = "functional=0.5,sines=0.25,line=0.25".parse().unwrap();
@@ -110,11 +92,7 @@ fn mix_study_trains_on_each_mix_and_reports_fin_dwh_per_kind() {
 #[test]
 fn old_results_files_load_without_kinds_and_new_ones_keep_them() {
     let profile = Profile::baxter();
-    let setup = Setup {
-        profile: &profile,
-        seed: SEED,
-        progress: &quiet,
-    };
+    let setup = common::setup(&profile, SEED);
     let suite = kinds_suite(&setup, &Methods::default(), 2, 0.8).unwrap();
     let mut r = Results {
         run: eval::RunInfo {

@@ -2,21 +2,17 @@
 //! seconds of data and evaluated on two motions. Checks the rows, the models written, and
 //! the parameter counts against a hand count.
 
+mod common;
+
 use deploy::ModelFile;
-use eval::{lookahead_study, EvalError, Setup};
+use eval::{lookahead_study, EvalError};
 use sim::{Mode, Profile};
 use std::sync::{Arc, Mutex};
-
-fn quiet(_: &str, _: usize, _: usize) {}
 
 #[test]
 fn the_study_trains_and_evaluates_each_method_for_each_lookahead() {
     let profile = Profile::baxter();
-    let setup = Setup {
-        profile: &profile,
-        seed: 5,
-        progress: &quiet,
-    };
+    let setup = common::setup(&profile, 5);
     let data = sim::dataset(&profile, 0.3, 3, Mode::PositionWId, 0.0, |_, _| {}).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let heard = Arc::new(Mutex::new(std::collections::BTreeSet::new()));

@@ -517,9 +517,17 @@ fn the_lookahead_table_renders_its_rows_and_old_results_load_without_it() {
         summary: method_summary_with_improvement(f),
     };
     results.lookahead = Some(vec![row(1, "dwh", 0.8), row(5, "fin_dwh", 0.5)]);
+    // An ILC with no error at all: the gap is the baseline's error, half of it closed at 0.5.
+    results.methods.insert("ilc".into(), method(0.0, None));
     write_report(dir.path(), &results, None).unwrap();
     let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
     assert!(md.contains("### Lookahead windows"), "{md}");
+    // The gap table lists k > 1 beside the paper's rows (k = 1 is those rows).
+    assert!(
+        md.contains("| FIN-DWH, lookahead k = 5 (training seed 7) | 50% | 50% | 50% | 50% |"),
+        "{md}"
+    );
+    assert!(!md.contains("lookahead k = 1 "), "{md}");
     // k, name, parameters, then the position cell with its improvement over the baseline.
     assert!(
         md.contains("| 1 | DWH | 1001 | 0.0552±0.0048 (+20%) |"),

@@ -9,8 +9,13 @@ use serde::{Deserialize, Serialize};
 pub struct TrainConfig {
     /// Maximum number of epochs.
     pub epochs: usize,
-    /// Adam step size.
+    /// Adam step size (the first epoch's, when `lr_final` is set).
     pub lr: f64,
+    /// Cosine learning-rate decay: the step size falls from `lr` at the first epoch to
+    /// `lr_final` at the `epochs`-th ([`TrainConfig::lr_at`]); `None` keeps `lr` throughout
+    /// (the paper's constant rate), and the key is then absent from the stored options.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lr_final: Option<f64>,
     /// Minibatch size: points (FC, FIN) or trajectories (RNN, DWH, FIN-DWH).
     pub batch: usize,
     /// L2 weight: the loss is MSE + l2·Σ w².
@@ -56,6 +61,7 @@ impl TrainConfig {
         TrainConfig {
             epochs: if arch.is_sequence() { 400 } else { 60 },
             lr: arch.paper_lr(),
+            lr_final: None,
             batch: arch.paper_batch(),
             l2: 1e-5,
             val_frac: 0.1,
@@ -68,19 +74,31 @@ impl TrainConfig {
         }
     }
 
-    /// A budgeted run that still converges on a 45-minute dataset in minutes: the paper's
-    /// minibatches and epoch caps, but the sequence models (whose epochs hold only ~20
-    /// minibatches) at lr 3e-3 instead of the paper's 1e-4/1.5e-4, with patience 15 instead of
-    /// 30 (on the 45-minute set early stopping ends them after about 120–300 epochs). FC and FIN
-    /// are the paper's. A deviation from the paper's lr, for compute budgets; measured in
-    /// BENCHMARKS.md.
+    /// A budgeted run that converges on a 45-minute dataset in about a minute per model. FC
+    /// and FIN are the paper's. The sequence models run at lr 3e-3 decayed by a cosine to 3e-5
+    /// (instead of the paper's constant 1e-4/1.5e-4), with patience 15:
+    /// - DWH and FIN-DWH take minibatches of 8 trajectories instead of the paper's 32, over 80
+    ///   epochs: an epoch's cost is its points, so four times the Adam steps cost about the same;
+    /// - the RNN keeps the paper's 48 over 100 epochs: its back-propagation through time is
+    ///   sequential per minibatch, so a small batch makes its epochs four times as long.
+    ///
+    /// A deviation from the paper, for compute budgets; measured in BENCHMARKS.md (on the
+    /// 45-minute Baxter set it tracks as well as the earlier constant-rate preset, batch 32/48
+    /// and up to 400 epochs, in a third of the time).
     pub fn fast(arch: Arch) -> TrainConfig {
         let paper = TrainConfig::paper(arch);
         if !arch.is_sequence() {
             return paper;
         }
+        let (epochs, batch) = match arch {
+            Arch::Rnn => (100, paper.batch),
+            _ => (80, 8),
+        };
         TrainConfig {
+            epochs,
             lr: 3e-3,
+            lr_final: Some(3e-5),
+            batch,
             patience: 15,
             ..paper
         }
@@ -97,21 +115,38 @@ impl TrainConfig {
     }
 
     /// Fine-tuning an already trained `arch` on a little new data (e.g. minutes recorded with
-    /// a payload): [`TrainConfig::fast`]'s batch and L2 at a tenth of its learning rate, so the
-    /// first steps refine the initial weights instead of undoing them, with at most 100 epochs
-    /// (sequence models; FC and FIN 20) and patience 10 (4): a few minutes of data make short
-    /// epochs whose validation loss flattens early. FIN-DWH keeps its FIN frozen. Measured on
-    /// the payload study (a 45-minute FIN-DWH of seed 1, 1–10 minutes at 1.1 kg, 20 motions):
-    /// lr 1e-3 (200 epochs) and 3e-3 (300 epochs) gave payload errors within 6 % of these
-    /// (3e-3: 6 % lower after 10 minutes, 5 % higher after 1) and raised the no-payload error
-    /// more.
+    /// a payload): the paper's batch and [`TrainConfig::fast`]'s L2 at a constant 3e-4 (a tenth
+    /// of fast's first rate, so the first steps refine the initial weights instead of undoing
+    /// them), with at most 100 epochs (sequence models; FC and FIN 20) and patience 10 (4): a
+    /// few minutes of data make short epochs whose validation loss flattens early. FIN-DWH keeps
+    /// its FIN frozen. Measured on the payload study (a 45-minute FIN-DWH of seed 1, 1–10
+    /// minutes at 1.1 kg, 20 motions): lr 1e-3 (200 epochs) and 3e-3 (300 epochs) gave payload
+    /// errors within 6 % of these (3e-3: 6 % lower after 10 minutes, 5 % higher after 1) and
+    /// raised the no-payload error more.
     pub fn finetune(arch: Arch) -> TrainConfig {
         let fast = TrainConfig::fast(arch);
         TrainConfig {
             lr: fast.lr / 10.0,
+            lr_final: None,
+            batch: arch.paper_batch(),
             epochs: if arch.is_sequence() { 100 } else { 20 },
             patience: if arch.is_sequence() { 10 } else { 4 },
             ..fast
+        }
+    }
+
+    /// The step size of epoch `e` (0-based): `lr` without decay, else
+    /// `lr_final + (lr − lr_final)·(1 + cos(π·e/(epochs − 1)))/2`, which is `lr` at the first
+    /// epoch and `lr_final` at the last. A resumed run with a larger `epochs` stretches the
+    /// rest of the curve.
+    pub fn lr_at(&self, e: usize) -> f64 {
+        match self.lr_final {
+            None => self.lr,
+            Some(end) => {
+                let x = e.min(self.epochs.saturating_sub(1)) as f64
+                    / self.epochs.saturating_sub(1).max(1) as f64;
+                end + (self.lr - end) * 0.5 * (1.0 + (std::f64::consts::PI * x).cos())
+            }
         }
     }
 
@@ -126,6 +161,14 @@ impl TrainConfig {
         }
         if !(self.lr.is_finite() && self.lr > 0.0) {
             return bad(format!("lr {} must be positive", self.lr));
+        }
+        if let Some(end) = self.lr_final {
+            if !(end.is_finite() && end > 0.0 && end <= self.lr) {
+                return bad(format!(
+                    "lr_final {end} must be positive and at most lr {}",
+                    self.lr
+                ));
+            }
         }
         if !(self.l2.is_finite() && self.l2 >= 0.0) {
             return bad(format!("l2 {} must be non-negative", self.l2));

@@ -556,6 +556,7 @@ pub fn fit(
     while !state.stopped && state.epochs_done < cfg.epochs {
         let e = state.epochs_done;
         let t0 = Instant::now();
+        adam.lr = cfg.lr_at(e);
         let tr = prep.epoch(&net, &mut adam, &vars, e)?;
         let va = prep.evaluate(&net)?;
         if !tr.is_finite() || !va.is_finite() {

@@ -4,26 +4,12 @@
 
 mod common;
 
+use common::{cfg, QUIET};
+
 use deploy::{Arch, ModelFile};
 use learn::{finetune, prepare, prepare_finetune, train, LearnError, RunOptions, TrainConfig};
 use sha2::{Digest, Sha256};
 use std::path::Path;
-
-fn cfg(arch: Arch, epochs: usize) -> TrainConfig {
-    TrainConfig {
-        epochs,
-        lr: 3e-3,
-        batch: if arch.is_sequence() { 4 } else { 32 },
-        patience: 100,
-        seed: 7,
-        ..TrainConfig::paper(arch)
-    }
-}
-
-const QUIET: RunOptions = RunOptions {
-    progress: None,
-    resume: false,
-};
 
 /// A FIN and a FIN-DWH over it, trained on `ds` into `dir` (`fd.safetensors`).
 fn fin_dwh(ds: &record::Dataset, dir: &Path) -> ModelFile {

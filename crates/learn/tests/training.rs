@@ -3,36 +3,11 @@
 
 mod common;
 
+use common::{cfg, history, QUIET};
+
 use deploy::{feedforward, Arch, ModelFile};
 use learn::{train, LearnError, RunOptions, TrainConfig};
 use robot::JointLimit;
-
-fn cfg(arch: Arch, epochs: usize) -> TrainConfig {
-    TrainConfig {
-        epochs,
-        lr: 3e-3,
-        batch: if arch.is_sequence() { 4 } else { 32 },
-        patience: 100,
-        seed: 7,
-        ..TrainConfig::paper(arch)
-    }
-}
-
-const QUIET: RunOptions = RunOptions {
-    progress: None,
-    resume: false,
-};
-
-fn history(out: &std::path::Path) -> Vec<(f64, f64)> {
-    let csv = std::fs::read_to_string(out.with_extension("loss.csv")).unwrap();
-    csv.lines()
-        .skip(1)
-        .map(|l| {
-            let f: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
-            (f[1], f[2])
-        })
-        .collect()
-}
 
 #[test]
 fn every_architecture_learns_the_synthetic_plant() {

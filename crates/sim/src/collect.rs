@@ -123,12 +123,14 @@ pub fn mixed_dataset(
     Ok(dataset_with(profile, minutes, mix, run, None, progress)?.0)
 }
 
-/// [`dataset`], and for every recording the sensor trace a real arm's log would hold: the
+/// [`mixed_dataset`], and for every recording the sensor trace a real arm's log would hold: the
 /// sensor positions and velocity estimates (noise and quantisation included) from t = 0 to
 /// the recording's end, every `every`-th control-rate sample (a period of
 /// `every / control_hz` s; acc: spline derivative of the full-rate velocity, thinned).
+#[allow(clippy::too_many_arguments)] // mixed_dataset's seven, and the thinning
 pub fn dataset_with_sensor(
     profile: &Profile,
+    mix: &Mix,
     minutes: f64,
     seed: u64,
     mode: Mode,
@@ -145,14 +147,7 @@ pub fn dataset_with_sensor(
         });
     }
     let run = (mode, payload_kg, seed);
-    dataset_with(
-        profile,
-        minutes,
-        &Mix::default(),
-        run,
-        Some(every),
-        progress,
-    )
+    dataset_with(profile, minutes, mix, run, Some(every), progress)
 }
 
 /// Every `every`-th row of `tr`.

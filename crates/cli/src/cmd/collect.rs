@@ -55,8 +55,6 @@ pub enum CollectError {
     Log(#[from] super::import::LogError),
     #[error("--kinds: {0}")]
     Kinds(#[from] traj::MixError),
-    #[error("--bag logs functional motions only; leave out --kinds `{0}` or --bag")]
-    BagWithKinds(String),
 }
 
 /// A `--mode` that names no inner controller.
@@ -77,9 +75,6 @@ pub fn load_profile(spec: &Option<String>) -> Result<Profile, SimError> {
 pub fn run(args: &Args) -> Result<(), CollectError> {
     let mode = parse_mode(&args.mode)?;
     let mix: traj::Mix = args.kinds.parse()?;
-    if args.bag.is_some() && !mix.is_functional() {
-        return Err(CollectError::BagWithKinds(args.kinds.clone()));
-    }
     let profile = load_profile(&args.profile)?;
     let start = Instant::now();
     let bars = Bars::new();
@@ -98,7 +93,9 @@ pub fn run(args: &Args) -> Result<(), CollectError> {
             sim::mixed_dataset(&profile, &mix, minutes, seed, mode, payload, progress)?,
             vec![],
         ),
-        Some(n) => sim::dataset_with_sensor(&profile, minutes, seed, mode, payload, n, progress)?,
+        Some(n) => {
+            sim::dataset_with_sensor(&profile, &mix, minutes, seed, mode, payload, n, progress)?
+        }
     };
     bar.finish();
     data.save(&args.out)?;

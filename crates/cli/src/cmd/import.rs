@@ -262,11 +262,30 @@ mod tests {
     fn collect_bag_round_trip_gives_the_collected_dataset() {
         let dir = tempfile::tempdir().unwrap();
         let profile = Profile::baxter();
-        let (data, sensed) =
-            sim::dataset_with_sensor(&profile, 0.5, 3, Mode::PositionWId, 0.0, 10, |_, _| {})
-                .unwrap();
-        for ext in ["mcap", "bag"] {
-            let bag = dir.path().join(format!("log.{ext}"));
+        // The functional motions, and a mix with mid-motion holds and Cartesian lines
+        // (`collect --kinds … --bag`).
+        let mixed: traj::Mix = "functional=0.4,holds=0.3,line=0.3".parse().unwrap();
+        for (k, (mix, ext)) in [
+            (traj::Mix::default(), "mcap"),
+            (traj::Mix::default(), "bag"),
+            (mixed.clone(), "mcap"),
+            (mixed, "bag"),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let (data, sensed) = sim::dataset_with_sensor(
+                &profile,
+                &mix,
+                0.5,
+                3,
+                Mode::PositionWId,
+                0.0,
+                10,
+                |_, _| {},
+            )
+            .unwrap();
+            let bag = dir.path().join(format!("log{k}.{ext}"));
             let topics = write_log(&bag, &data, &sensed).unwrap();
             for (i, (commands, state)) in [
                 (None, None),
@@ -276,7 +295,7 @@ mod tests {
             .into_iter()
             .enumerate()
             {
-                let out = dir.path().join(format!("{ext}{i}.fsd"));
+                let out = dir.path().join(format!("{k}_{i}.fsd"));
                 let mut a = args(&bag, &out);
                 a.commands = commands.cloned();
                 a.controller_state = state.cloned();
@@ -287,12 +306,27 @@ mod tests {
                 meta.profile.clone_from(&data.meta.profile);
                 meta.seed = data.meta.seed;
                 assert_eq!(meta, data.meta);
+                if k >= 2 && i == 1 {
+                    // Without the command messages a motion is where the reference moves, so
+                    // a mid-motion hold ends one and the rest of the move is another.
+                    assert!(back.records.len() > data.records.len(), "{ext} {i}");
+                    continue;
+                }
                 assert_eq!(back.records.len(), data.records.len(), "{ext} {i}");
                 for (r, want) in back.records.iter().zip(&data.records) {
                     let e = max_diff(r, want);
                     assert!(e <= 1e-12, "{ext} source {i}: {e}");
                     assert_eq!((r.payload_kg, r.extra_s), (want.payload_kg, want.extra_s));
-                    assert!(r.speed <= want.speed + 1e-9 && r.speed > 0.8 * want.speed);
+                    // The log holds the desired motion's peak joint speed, at most the
+                    // planned cap; functional motions reach most of it, a Cartesian line or a
+                    // move between holds may stay well below.
+                    let floor = if k < 2 { 0.8 * want.speed } else { 0.0 };
+                    assert!(
+                        r.speed <= want.speed + 1e-9 && r.speed > floor,
+                        "{ext} {i}: {} of {}",
+                        r.speed,
+                        want.speed
+                    );
                 }
             }
         }
@@ -303,9 +337,17 @@ mod tests {
     fn a_failed_import_writes_nothing() {
         let dir = tempfile::tempdir().unwrap();
         let profile = Profile::baxter();
-        let (data, sensed) =
-            sim::dataset_with_sensor(&profile, 0.2, 4, Mode::PositionWId, 0.0, 10, |_, _| {})
-                .unwrap();
+        let (data, sensed) = sim::dataset_with_sensor(
+            &profile,
+            &traj::Mix::default(),
+            0.2,
+            4,
+            Mode::PositionWId,
+            0.0,
+            10,
+            |_, _| {},
+        )
+        .unwrap();
         let bag = dir.path().join("log.bag");
         write_log(&bag, &data, &sensed).unwrap();
         let bytes = std::fs::read(&bag).unwrap();
@@ -325,9 +367,17 @@ mod tests {
     fn fin_dwh_from_the_imported_log_matches_the_fsd_route() {
         let dir = tempfile::tempdir().unwrap();
         let profile = Profile::baxter();
-        let (data, sensed) =
-            sim::dataset_with_sensor(&profile, 10.0, 1, Mode::PositionWId, 0.0, 10, |_, _| {})
-                .unwrap();
+        let (data, sensed) = sim::dataset_with_sensor(
+            &profile,
+            &traj::Mix::default(),
+            10.0,
+            1,
+            Mode::PositionWId,
+            0.0,
+            10,
+            |_, _| {},
+        )
+        .unwrap();
         let bag = dir.path().join("log.mcap");
         write_log(&bag, &data, &sensed).unwrap();
         let out = dir.path().join("imported.fsd");

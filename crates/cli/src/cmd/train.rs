@@ -40,7 +40,8 @@ pub struct Args {
     /// Short run: few epochs at 10× the learning rate.
     #[arg(long)]
     quick: bool,
-    /// Budgeted run: sequence models at lr 3e-3 with early stopping (see TrainConfig::fast).
+    /// Budgeted run: sequence models at lr 3e-3 decaying to 3e-5, DWH and FIN-DWH in
+    /// minibatches of 8, with early stopping (see TrainConfig::fast).
     #[arg(long, conflicts_with = "quick")]
     fast: bool,
     /// Maximum epochs.
@@ -49,6 +50,10 @@ pub struct Args {
     /// Adam learning rate.
     #[arg(long)]
     lr: Option<f64>,
+    /// Cosine decay of the learning rate down to this value at the last epoch (default: the
+    /// preset's; `--fast` decays, the paper's preset keeps the rate constant).
+    #[arg(long)]
+    lr_final: Option<f64>,
     /// Minibatch: points (fc, fin) or trajectories (rnn, dwh, fin-dwh).
     #[arg(long)]
     batch: Option<usize>,
@@ -160,6 +165,7 @@ pub fn run(args: &Args) -> Result<(), TrainCmdError> {
     let cfg = TrainConfig {
         epochs: args.epochs.unwrap_or(base.epochs),
         lr: args.lr.unwrap_or(base.lr),
+        lr_final: args.lr_final.or(base.lr_final),
         batch: args.batch.unwrap_or(base.batch),
         l2: args.l2.unwrap_or(base.l2),
         val_frac: args.val_frac.unwrap_or(base.val_frac),

@@ -6,8 +6,7 @@
 //! trajectories), and [`SeedSpread`] keeps each seed's means beside it. Its runtime is the
 //! primary seed's.
 
-use super::execute::Evaluated;
-use super::execute::{evaluate, Control};
+use super::execute::{evaluate, Control, Evaluated};
 use super::setup::{Methods, Setup};
 use crate::results::{MethodSummary, SeedSpread};
 use crate::EvalError;

@@ -3,7 +3,7 @@
 //! against the no-payload error it is meant to regain, and what the fine-tune costs without
 //! the payload.
 
-use super::format::{above_below, pm, POS_DP};
+use super::format::{above_below, head, pm, POS_DP};
 use crate::results::AdaptationSummary;
 use std::fmt::Write;
 
@@ -37,8 +37,18 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
         pm(a.unadapted_no_payload, POS_DP),
         pm(a.baseline_payload, POS_DP),
     );
-    let _ = writeln!(out, "| Payload logs, min | Trajectories | Epochs (kept) | With payload, rad | Against the no-payload reference | Without payload, rad | Against the no-payload reference |");
-    let _ = writeln!(out, "|---|---|---|---|---|---|---|");
+    head(
+        out,
+        &[
+            "Payload logs, min",
+            "Trajectories",
+            "Epochs (kept)",
+            "With payload, rad",
+            "Against the no-payload reference",
+            "Without payload, rad",
+            "Against the no-payload reference",
+        ],
+    );
     let _ = writeln!(
         out,
         "| 0 (unadapted) | — | — | {} | {} | {} | — |",

@@ -10,6 +10,14 @@
 //!   (cm), extra time 2 (s), clearance 2 (cm), runtime whole microseconds.
 
 use crate::stat::Stat;
+use std::fmt::Write;
+
+/// A markdown table's header row, `| a | b |`, and its separator row.
+pub(crate) fn head<S: AsRef<str>>(out: &mut String, cols: &[S]) {
+    let cols: Vec<&str> = cols.iter().map(AsRef::as_ref).collect();
+    let _ = writeln!(out, "| {} |", cols.join(" | "));
+    let _ = writeln!(out, "|{}", "---|".repeat(cols.len()));
+}
 
 /// Decimals of joint position errors (rad).
 pub(crate) const POS_DP: usize = 4;

@@ -1,7 +1,7 @@
 //! The table of how much of the baseline → ILC gap each learned model closes: the ILC oracle
 //! bounds what feed-forward can achieve on these motions, so 100 % is the limit.
 
-use super::format::signed_pct;
+use super::format::{head, signed_pct};
 use crate::results::{MethodSummary, Results};
 use std::fmt::Write;
 
@@ -39,19 +39,42 @@ pub(crate) fn gap_table(out: &mut String, r: &Results) {
         "The ILC oracle learns each held-out motion by repeating it on the plant (up to 20 times, keeping the best command), so it is not deployable; it bounds what any feed-forward can do here. 100 % = as good as ILC, 0 % = no better than the baseline. Gap (baseline − ILC): position {:.4} rad, velocity {:.4} rad/s, EEF {:.3} cm, extra time {:.2} s.\n",
         b[0] - i[0], b[1] - i[1], b[2] - i[2], b[3] - i[3]
     );
-    let _ = writeln!(
+    head(
         out,
-        "| Method | joint position | joint velocity | end effector | extra time |"
+        &[
+            "Method",
+            "joint position",
+            "joint velocity",
+            "end effector",
+            "extra time",
+        ],
     );
-    let _ = writeln!(out, "|---|---|---|---|---|");
+    let row = |out: &mut String, name: &str, m: &MethodSummary| {
+        let m = metrics(m);
+        let cells: Vec<String> = (0..4)
+            .map(|k| signed_pct(closed(b[k], i[k], m[k])).replace('+', ""))
+            .collect();
+        let _ = writeln!(out, "| {name} | {} |", cells.join(" | "));
+    };
     for (key, name) in LEARNED {
         if let Some(m) = r.methods.get(key) {
-            let m = metrics(m);
-            let cells: Vec<String> = (0..4)
-                .map(|k| signed_pct(closed(b[k], i[k], m[k])).replace('+', ""))
-                .collect();
-            let _ = writeln!(out, "| {name} | {} |", cells.join(" | "));
+            row(out, name, m);
         }
+    }
+    // The lookahead study's models, scored on the same held-out motions (its first n are the
+    // main table's), with the paper's k = 1 left to the rows above.
+    let n_ilc = r.methods.get("ilc").map_or(0, |m| m.n);
+    let ahead = r.lookahead.iter().flatten();
+    for l in ahead.filter(|l| l.lookahead > 1 && l.summary.n == n_ilc) {
+        let name = LEARNED
+            .iter()
+            .find(|(k, _)| *k == l.method)
+            .map_or("?", |(_, n)| n);
+        let name = format!(
+            "{name}, lookahead k = {} (training seed {})",
+            l.lookahead, r.run.seed
+        );
+        row(out, &name, &l.summary);
     }
     let _ = writeln!(out);
 }

@@ -2,7 +2,7 @@
 //! FIN-DWH keeps the paper's ≥ 40 % joint-position improvement and whether any method costs
 //! extra settling time.
 
-use super::format::{pm, signed_pct, EEF_DP, EXTRA_DP, POS_DP, VEL_DP};
+use super::format::{head, pm, signed_pct, EEF_DP, EXTRA_DP, POS_DP, VEL_DP};
 use crate::results::{Improvement, KindsSummary, MethodSummary};
 use std::fmt::Write;
 
@@ -38,11 +38,17 @@ pub(crate) fn kinds_section(out: &mut String, k: &KindsSummary) {
         "{} held-out motions per kind at {:.1} rad/s maximum joint speed (slow and fast: their own speed); every method on the same motions and noise as that kind's baseline.\n",
         k.n, k.speed
     );
-    let _ = writeln!(
+    head(
         out,
-        "| Kind | Method | Joint position, rad | Joint velocity, rad/s | EEF, cm | Extra time, s |"
+        &[
+            "Kind",
+            "Method",
+            "Joint position, rad",
+            "Joint velocity, rad/s",
+            "EEF, cm",
+            "Extra time, s",
+        ],
     );
-    let _ = writeln!(out, "|---|---|---|---|---|---|");
     for row in &k.kinds {
         for (key, name) in METHODS {
             if let Some(m) = row.methods.get(key) {

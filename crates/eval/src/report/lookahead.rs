@@ -1,7 +1,7 @@
 //! The lookahead study's section: error and feed-forward runtime against the number of future
 //! desired points k in the window, for DWH and FIN-DWH.
 
-use super::format::{micros, pm, signed_pct, EEF_DP, EXTRA_DP, POS_DP, VEL_DP};
+use super::format::{head, micros, pm, signed_pct, EEF_DP, EXTRA_DP, POS_DP, VEL_DP};
 use crate::results::Results;
 use std::fmt::Write;
 
@@ -16,11 +16,19 @@ pub(crate) fn lookahead_section(out: &mut String, r: &Results) {
         out,
         "The paper's future work: the models' input window holds the desired points t, t + 1, …, t + k (the paper: k = 1); a point past the trajectory's end repeats its final point. Each model trained as in the tables, with one FIN (k = 1) frozen inside every FIN-DWH; {n} held-out trajectories, improvements over the baseline on the same motions and noise.\n"
     );
-    let _ = writeln!(
+    head(
         out,
-        "| k | Method | Parameters | Position, rad | Velocity, rad/s | End effector, cm | Extra time, s | Runtime, µs |"
+        &[
+            "k",
+            "Method",
+            "Parameters",
+            "Position, rad",
+            "Velocity, rad/s",
+            "End effector, cm",
+            "Extra time, s",
+            "Runtime, µs",
+        ],
     );
-    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|");
     for row in rows {
         let m = &row.summary;
         let imp = m.improvement_pct.as_ref();

@@ -7,7 +7,8 @@
 
 use super::discussion;
 use super::format::{
-    micros, pm, signed_pct, summed_over, CLEARANCE_DP, EEF_DP, EXTRA_DP, POS_DP, SIGN_NOTE, VEL_DP,
+    head, micros, pm, signed_pct, summed_over, CLEARANCE_DP, EEF_DP, EXTRA_DP, POS_DP, SIGN_NOTE,
+    VEL_DP,
 };
 use crate::paper::{self, PaperStat};
 use crate::results::{Improvement, MethodSummary, PregraspSummary, Results};
@@ -93,11 +94,16 @@ fn table_one(out: &mut String, r: &Results) {
         "### Table I: joint position and velocity error per point ({})\n",
         summed_over(r.run.joints)
     );
-    let _ = writeln!(
+    head(
         out,
-        "| Method | Joint position error, rad | Joint velocity error, rad/s | Paper: position, rad | Paper: velocity, rad/s |"
+        &[
+            "Method",
+            "Joint position error, rad",
+            "Joint velocity error, rad/s",
+            "Paper: position, rad",
+            "Paper: velocity, rad/s",
+        ],
     );
-    let _ = writeln!(out, "|---|---|---|---|---|");
     for (key, name) in ROWS {
         if let Some(m) = r.methods.get(key) {
             let _ = writeln!(
@@ -122,8 +128,16 @@ fn table_two(out: &mut String, r: &Results) {
         out,
         "### Table II: end-effector position error per point and extra time to settle\n"
     );
-    let _ = writeln!(out, "| Method | EEF position error, cm | Extra time, s | Paper: EEF, cm | Paper: extra time, s |");
-    let _ = writeln!(out, "|---|---|---|---|---|");
+    head(
+        out,
+        &[
+            "Method",
+            "EEF position error, cm",
+            "Extra time, s",
+            "Paper: EEF, cm",
+            "Paper: extra time, s",
+        ],
+    );
     for (key, name) in ROWS {
         if let Some(m) = r.methods.get(key) {
             let _ = writeln!(
@@ -152,8 +166,15 @@ fn runtime_table(out: &mut String, r: &Results) {
         return;
     }
     let _ = writeln!(out, "### Feed-forward runtime per trajectory\n");
-    let _ = writeln!(out, "| Method | Runtime, µs (this machine) | Paper, µs (i7-6700HQ) | Command points clamped to joint limits |");
-    let _ = writeln!(out, "|---|---|---|---|");
+    head(
+        out,
+        &[
+            "Method",
+            "Runtime, µs (this machine)",
+            "Paper, µs (i7-6700HQ)",
+            "Command points clamped to joint limits",
+        ],
+    );
     for (key, name, s, m) in rows {
         let paper = paper::method(key)
             .and_then(|p| p.runtime_s)
@@ -177,8 +198,16 @@ fn ablation_table(out: &mut String, r: &Results) {
         out,
         "### Ablation: FIN frozen or trained jointly inside FIN-DWH\n"
     );
-    let _ = writeln!(out, "| FIN during FIN-DWH training | Joint position, rad | Joint velocity, rad/s | EEF, cm | Extra time, s |");
-    let _ = writeln!(out, "|---|---|---|---|---|");
+    head(
+        out,
+        &[
+            "FIN during FIN-DWH training",
+            "Joint position, rad",
+            "Joint velocity, rad/s",
+            "EEF, cm",
+            "Extra time, s",
+        ],
+    );
     for (name, m) in [("frozen (paper's choice)", frozen), ("unfrozen", unfrozen)] {
         let _ = writeln!(
             out,
@@ -207,8 +236,17 @@ fn payload_table(out: &mut String, r: &Results) {
         out,
         "### Table III: joint errors with a payload the models were trained without\n"
     );
-    let _ = writeln!(out, "| Payload, kg | Method | Joint position error, rad | Joint velocity error, rad/s | Paper: position, rad | Paper: velocity, rad/s |");
-    let _ = writeln!(out, "|---|---|---|---|---|---|");
+    head(
+        out,
+        &[
+            "Payload, kg",
+            "Method",
+            "Joint position error, rad",
+            "Joint velocity error, rad/s",
+            "Paper: position, rad",
+            "Paper: velocity, rad/s",
+        ],
+    );
     for row in &r.payload {
         let p = paper::payload(row.kg);
         let (name, paper_pos, paper_vel) = match row.method.as_str() {
@@ -262,8 +300,17 @@ fn speed_table(out: &mut String, r: &Results) {
         return;
     }
     let _ = writeln!(out, "### Error against maximum joint speed\n");
-    let _ = writeln!(out, "| Max speed, rad/s | Method | n | Joint position error, rad | Joint velocity error, rad/s | EEF, cm |");
-    let _ = writeln!(out, "|---|---|---|---|---|---|");
+    head(
+        out,
+        &[
+            "Max speed, rad/s",
+            "Method",
+            "n",
+            "Joint position error, rad",
+            "Joint velocity error, rad/s",
+            "EEF, cm",
+        ],
+    );
     for row in &r.speed_sweep {
         let name = match row.method.as_str() {
             "fin_dwh" => "FIN-DWH",
@@ -301,8 +348,7 @@ fn pregrasp_section(out: &mut String, p: &PregraspSummary) {
         100.0 * p.margin_m,
         100.0 * p.sphere_radius_m
     );
-    let _ = writeln!(out, "| Method | Collisions | Minimum clearance, cm |");
-    let _ = writeln!(out, "|---|---|---|");
+    head(out, &["Method", "Collisions", "Minimum clearance, cm"]);
     let _ = writeln!(
         out,
         "| Desired path | {} / {} | — |",

@@ -1,7 +1,7 @@
 //! The training-mix study's table: FIN-DWH's joint position improvement on every motion kind
 //! for each training mix, and which mix generalises best (the highest worst-kind improvement).
 
-use super::format::signed_pct;
+use super::format::{head, signed_pct};
 use crate::experiments::MixRow;
 use std::fmt::Write;
 
@@ -25,12 +25,10 @@ pub(crate) fn mixes_section(out: &mut String, rows: &[MixRow]) {
         "FIN (then FIN-DWH) trained on each mix of motion kinds (the same robot time), scored on the motion-kinds suite ({} motions per kind): FIN-DWH's joint position improvement over each kind's baseline. The best mix has the highest worst-kind improvement.\n",
         first.suite.n
     );
-    let _ = writeln!(
-        out,
-        "| Training mix | trajectories | {} | worst kind |",
-        kinds.join(" | ")
-    );
-    let _ = writeln!(out, "|---|---|{}---|", "---|".repeat(kinds.len()));
+    let cols = ["Training mix", "trajectories"]
+        .into_iter()
+        .chain(kinds.iter().copied());
+    head(out, &cols.chain(["worst kind"]).collect::<Vec<_>>());
     for row in rows {
         let cells: Vec<String> = row
             .fin_dwh_pos_pct()

@@ -6,7 +6,7 @@
 //! true link velocity: the error of the true velocity is what the command achieved, and the
 //! error of the measurement against the truth is a floor no command can remove.
 
-use super::format::{pm, signed_pct, VEL_DP};
+use super::format::{head, pm, signed_pct, VEL_DP};
 use super::markdown::ROWS;
 use crate::results::Results;
 use crate::stat::improvement_pct;
@@ -23,11 +23,15 @@ pub(crate) fn true_velocity_table(out: &mut String, r: &Results) {
         "### Velocity against the plant's true velocity (simulator-only diagnostic)\n"
     );
     let _ = writeln!(out, "The velocity columns above compare the measured velocity estimate with the desired one, as a real arm must. The simulator also knows the true, noise-free link velocity. \"True\" is the error of that velocity (what the command achieved); \"sensor\" is the error of the estimate against the truth, a floor that no command can remove.\n");
-    let _ = writeln!(
+    head(
         out,
-        "| Method | Measured velocity error, rad/s | True velocity error, rad/s | Sensor's own error, rad/s |"
+        &[
+            "Method",
+            "Measured velocity error, rad/s",
+            "True velocity error, rad/s",
+            "Sensor's own error, rad/s",
+        ],
     );
-    let _ = writeln!(out, "|---|---|---|---|");
     for (key, name) in ROWS {
         let Some(m) = r.methods.get(key) else {
             continue;

@@ -3,6 +3,8 @@
 
 #![allow(dead_code)]
 
+use deploy::Arch;
+use learn::{RunOptions, TrainConfig};
 use nalgebra::DMatrix;
 use record::{Dataset, DatasetMeta, Recording, DATASET_VERSION};
 use traj::Trajectory;
@@ -126,4 +128,34 @@ pub fn robot() -> deploy::RobotInfo {
         name: "synthetic".into(),
         limits: vec![limit(); joints().len()],
     }
+}
+
+/// Small, fast training options for `arch` (seed 7, no early stop within `epochs`).
+pub fn cfg(arch: Arch, epochs: usize) -> TrainConfig {
+    TrainConfig {
+        epochs,
+        lr: 3e-3,
+        batch: if arch.is_sequence() { 4 } else { 32 },
+        patience: 100,
+        seed: 7,
+        ..TrainConfig::paper(arch)
+    }
+}
+
+/// No progress reports, no resume.
+pub const QUIET: RunOptions = RunOptions {
+    progress: None,
+    resume: false,
+};
+
+/// Each epoch's (training, validation) MSE from a run's loss curve.
+pub fn history(out: &std::path::Path) -> Vec<(f64, f64)> {
+    let csv = std::fs::read_to_string(out.with_extension("loss.csv")).unwrap();
+    csv.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            (f[1], f[2])
+        })
+        .collect()
 }
