@@ -12,35 +12,9 @@
 use deploy::window::window;
 use deploy::{feedforward, testing, Arch, ModelFile, Net, Stepper};
 use nalgebra::DMatrix;
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 use traj::Trajectory;
-
-/// Counts every allocator call (the bench is single-threaded).
-struct Counting;
-
-static CALLS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: every call is forwarded to the system allocator unchanged.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        CALLS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        CALLS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        CALLS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
-#[global_allocator]
-static ALLOC: Counting = Counting;
 
 /// The q-quantile of `v` (sorted in place).
 fn quantile(v: &mut [f64], q: f64) -> f64 {
@@ -114,23 +88,24 @@ fn main() {
     let mut cmd = [0.0; 14];
     let mut clamped = 0;
     let mut step = Vec::with_capacity(200_000);
-    let before = CALLS.load(Ordering::Relaxed);
-    for k in 0..step.capacity() {
-        let t0 = Instant::now();
-        if k % 79 == 0 {
-            stepper.reset();
+    let counted = allocation_counter::measure(|| {
+        for k in 0..step.capacity() {
+            let t0 = Instant::now();
+            if k % 79 == 0 {
+                stepper.reset();
+            }
+            let win = &w[(k % 79) * 42..(k % 79 + 1) * 42];
+            clamped += stepper
+                .step(black_box(win), &mut cmd)
+                .expect("step")
+                .total();
+            step.push(1e6 * t0.elapsed().as_secs_f64());
         }
-        let win = &w[(k % 79) * 42..(k % 79 + 1) * 42];
-        clamped += stepper
-            .step(black_box(win), &mut cmd)
-            .expect("step")
-            .total();
-        step.push(1e6 * t0.elapsed().as_secs_f64());
-    }
-    let calls = CALLS.load(Ordering::Relaxed) - before;
+    });
+    let calls = counted.count_total;
     println!(
         "fin_dwh, one streaming step (Stepper::step, clamped): median {:.2} µs, p99 {:.2} µs, \
-         p99.9 {:.2} µs, max {:.1} µs over {} steps; allocator calls {calls}; {clamped} clamps",
+         p99.9 {:.2} µs, max {:.1} µs over {} steps; allocations {calls}; {clamped} clamps",
         quantile(&mut step, 0.5),
         quantile(&mut step, 0.99),
         quantile(&mut step, 0.999),

@@ -1,6 +1,6 @@
 //! The streaming stepper: the same commands as `commands_raw` then the same clamp rule as
-//! `feedforward`, restart from rest, typed faults, and no allocation in a step (a counting
-//! global allocator).
+//! `feedforward`, restart from rest, typed faults, and no allocation in a step (`allocation-counter`'s
+//! global allocator, which counts per thread).
 
 use deploy::window::window;
 use deploy::{
@@ -9,51 +9,11 @@ use deploy::{
 };
 use nalgebra::DMatrix;
 use robot::JointLimit;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use traj::Trajectory;
 
-/// Counts the allocations (and reallocations) of the thread that asked for counting.
-struct Counting;
-
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-fn note() {
-    // `try_with`: the thread-locals may be gone while a thread shuts down.
-    if COUNTING.try_with(Cell::get).unwrap_or(false) {
-        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-    }
-}
-
-// SAFETY: every call is forwarded to the system allocator unchanged.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        note();
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        note();
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
-#[global_allocator]
-static ALLOC: Counting = Counting;
-
-/// Allocator calls (allocations, frees, reallocations) made by `f` on this thread.
-fn allocations(f: impl FnOnce()) -> usize {
-    COUNT.with(|c| c.set(0));
-    COUNTING.with(|c| c.set(true));
-    f();
-    COUNTING.with(|c| c.set(false));
-    COUNT.with(Cell::get)
+/// Allocations (reallocations included) made by `f` on this thread.
+fn allocations(f: impl FnOnce()) -> u64 {
+    allocation_counter::measure(f).count_total
 }
 
 /// A smooth desired trajectory of `t_len` points over 7 joints, swinging by `amp` rad.
@@ -268,7 +228,7 @@ fn a_step_never_allocates_even_when_it_fails() {
     });
     assert_eq!(n, 0, "allocator calls during streaming");
     // The counter does see allocations.
-    assert!(allocations(|| drop(std::hint::black_box(vec![1u8; 10]))) >= 2);
+    assert!(allocations(|| drop(std::hint::black_box(vec![1u8; 10]))) >= 1);
     assert!(clamped > 0, "the clamping path ran");
     assert_eq!(
         faults,

@@ -1,53 +1,17 @@
-//! `fs_stepper_step` and `fs_stepper_reset` make no allocator call, on success and on every
-//! failure (a NaN, a short window, a NULL stepper), counted by a global allocator; the
+//! `fs_stepper_step` and `fs_stepper_reset` make no allocation, on success and on every
+//! failure (a NaN, a short window, a NULL stepper), counted per thread by
+//! `allocation-counter`'s global allocator; the
 //! failure's message is put into words only when `fs_last_error` asks.
 
 use foresight_c::{
     fs_last_error, fs_model_free, fs_model_load, fs_stepper_free, fs_stepper_new, fs_stepper_reset,
     fs_stepper_step, FsModel, FsStepper, FS_ERR_NON_FINITE, FS_ERR_NULL, FS_ERR_SIZE, FS_OK,
 };
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ffi::{CStr, CString};
 
-struct Counting;
-
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-fn note() {
-    if COUNTING.try_with(Cell::get).unwrap_or(false) {
-        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-    }
-}
-
-// SAFETY: every call is forwarded to the system allocator unchanged.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        note();
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        note();
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
-#[global_allocator]
-static ALLOC: Counting = Counting;
-
-fn allocations(f: impl FnOnce()) -> usize {
-    COUNT.with(|c| c.set(0));
-    COUNTING.with(|c| c.set(true));
-    f();
-    COUNTING.with(|c| c.set(false));
-    COUNT.with(Cell::get)
+/// Allocations (reallocations included) made by `f` on this thread.
+fn allocations(f: impl FnOnce()) -> u64 {
+    allocation_counter::measure(f).count_total
 }
 
 fn last_error() -> String {
@@ -127,7 +91,7 @@ fn a_step_makes_no_allocator_call_even_when_it_fails() {
         }
     });
     assert_eq!(n, 0, "allocator calls in the step");
-    assert!(allocations(|| drop(std::hint::black_box(vec![0u8; 8]))) >= 2);
+    assert!(allocations(|| drop(std::hint::black_box(vec![0u8; 8]))) >= 1);
     assert_eq!(
         codes,
         [
