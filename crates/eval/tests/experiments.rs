@@ -154,11 +154,13 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
         step[0] = 0.0;
         let smooth = traj::savgol(&step, 21, 2).unwrap();
         let last = cmd.len() - 1;
+        // The blend's length has its own analytic test (deploy/tests/goal_blend.rs).
+        let k = deploy::goal_blend_samples(&m.traj);
         for (t, s) in smooth.iter().enumerate() {
-            let w = match (t + 5).checked_sub(last + 1) {
+            let w = match (t + k).checked_sub(last + 1) {
                 None => 0.0,
                 Some(i) => {
-                    let x = (i + 1) as f64 / 5.0;
+                    let x = (i + 1) as f64 / k as f64;
                     x * x * (3.0 - 2.0 * x)
                 }
             };
