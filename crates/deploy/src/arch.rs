@@ -86,8 +86,8 @@ pub enum Layout {
     },
     /// Two Wiener–Hammerstein branches `branchK.{G1, F.net, G2}`, K = 1, 2.
     Dwh {
-        /// Input channels of G1 (the window width W, or W + 2N with the FIN's prediction
-        /// appended: 6N and 8N at k = 1).
+        /// Input channels of G1 (the window width W, or W + 2Ns with the FIN's s predictions
+        /// appended: 6N and 8N at k = 1, s = 1).
         inputs: usize,
         /// Widths of the static block F (G1's outputs first, G2's inputs last).
         f: Vec<usize>,
@@ -163,8 +163,15 @@ impl Arch {
     }
 
     /// The layer table for `n` joints and `lookahead` future points (input window
-    /// [`crate::window::width`], output 2N).
+    /// [`crate::window::width`], output 2N), a FIN-DWH with the paper's one FIN prediction.
     pub fn layout(self, n: usize, lookahead: usize) -> Layout {
+        self.layout_steps(n, lookahead, 1)
+    }
+
+    /// [`Arch::layout`] with a FIN-DWH's DWH reading `fin_steps` FIN predictions of 2N values
+    /// each beside the window ([`crate::ModelFile::fin_steps`]); the other architectures have
+    /// no FIN and ignore it.
+    pub fn layout_steps(self, n: usize, lookahead: usize, fin_steps: usize) -> Layout {
         let (i, o) = (crate::window::width(n, lookahead), 2 * n);
         match self {
             Arch::Fc | Arch::Fin => Layout::Mlp {
@@ -179,7 +186,7 @@ impl Arch {
                 f: vec![2 * n, H2, n],
             },
             Arch::FinDwh => Layout::Dwh {
-                inputs: i + o,
+                inputs: i + o * fin_steps,
                 f: vec![2 * n, H2, n],
             },
         }
@@ -236,10 +243,16 @@ impl Arch {
     }
 
     /// The trainable tensors for `n` joints and `lookahead` future points, in file order
-    /// (FIN-DWH: without its FIN).
+    /// (FIN-DWH: without its FIN, with one FIN prediction).
     pub fn specs(self, n: usize, lookahead: usize) -> Vec<Spec> {
+        self.specs_steps(n, lookahead, 1)
+    }
+
+    /// [`Arch::specs`] for a FIN-DWH reading `fin_steps` FIN predictions
+    /// ([`Arch::layout_steps`]).
+    pub fn specs_steps(self, n: usize, lookahead: usize, fin_steps: usize) -> Vec<Spec> {
         let mut s = Vec::new();
-        match self.layout(n, lookahead) {
+        match self.layout_steps(n, lookahead, fin_steps) {
             Layout::Mlp { net } => mlp("net", &net, &mut s),
             Layout::Rnn { out, hidden } => {
                 mlp("out.net", &out, &mut s);
@@ -258,7 +271,7 @@ impl Arch {
     }
 
     /// Number of trainable parameters for `n` joints and `lookahead` future points (FIN-DWH:
-    /// without its frozen FIN).
+    /// one FIN prediction, without its frozen FIN).
     pub fn params_for(self, n: usize, lookahead: usize) -> usize {
         self.specs(n, lookahead)
             .iter()

@@ -13,7 +13,8 @@
 //! points k of the input window, [`crate::window`]; written only when it is not the paper's 1,
 //! and a file without it reads as k = 1), `normalisation` ([`Norm`]), `training`
 //! ([`TrainInfo`], when trained) and, for FIN-DWH, `fin` (the FIN's normalisation, training
-//! and lookahead). The object's keys are written in sorted order, so the same model gives the
+//! and lookahead, and `steps`, the FIN predictions the DWH reads, written only when not the
+//! paper's 1). The object's keys are written in sorted order, so the same model gives the
 //! same bytes. Files of format 2 (before the robot and the single entry) are refused with
 //! their version named.
 //!
@@ -28,6 +29,12 @@
 //! residual) output ŷ_f (2N) is appended without the skip connection: the DWH branches read
 //! concat(x̂, ŷ_f) (W + 2N channels, 8N at k = 1). The DWH output ŷ (2N) is destandardised with
 //! `normalisation`'s output statistics and added to x's next point.
+//!
+//! **Several FIN steps** (`fin.steps` = s > 1, beyond the paper): the FIN also runs on the
+//! windows that start 1, …, s − 1 points later inside x (values 3Nj … 3Nj + W_f − 1 of x̂ for
+//! step j, restandardised from those channels' statistics the same way), so it predicts the arm
+//! at t + 1, …, t + s; the s outputs are appended in that order (W + 2Ns channels). It needs
+//! k_f + s − 1 ≤ k.
 
 use crate::arch::{Arch, FIN_PREFIX};
 use crate::error::DeployError;
@@ -95,6 +102,10 @@ pub struct ModelFile {
     pub params: Params,
     /// FIN-DWH only: the FIN inside it.
     pub fin: Option<Box<ModelFile>>,
+    /// FIN-DWH only: how many FIN predictions the DWH reads, s ≥ 1 (the paper's 1): the FIN
+    /// on the windows starting at t, …, t + s − 1 inside this model's window, predicting the arm
+    /// at t + 1, …, t + s (module docs). 1 for the other architectures.
+    pub fin_steps: usize,
     /// Training provenance, when trained.
     pub train: Option<TrainInfo>,
 }
@@ -104,20 +115,19 @@ pub struct ModelFile {
 struct FinHeader {
     normalisation: Norm,
     training: Option<TrainInfo>,
-    #[serde(
-        default = "paper_lookahead",
-        skip_serializing_if = "is_paper_lookahead"
-    )]
+    #[serde(default = "paper_one", skip_serializing_if = "is_paper_one")]
     lookahead: usize,
+    #[serde(default = "paper_one", skip_serializing_if = "is_paper_one")]
+    steps: usize,
 }
 
-/// The paper's lookahead, k = 1: what a file without `lookahead` means.
-fn paper_lookahead() -> usize {
+/// The paper's lookahead k and FIN steps, both 1: what a file without the key means.
+fn paper_one() -> usize {
     1
 }
 
-fn is_paper_lookahead(k: &usize) -> bool {
-    *k == paper_lookahead()
+fn is_paper_one(k: &usize) -> bool {
+    *k == paper_one()
 }
 
 /// The metadata object of a model file (module docs).
@@ -130,10 +140,7 @@ struct Header {
     robot: RobotInfo,
     joints: Vec<String>,
     dt: f64,
-    #[serde(
-        default = "paper_lookahead",
-        skip_serializing_if = "is_paper_lookahead"
-    )]
+    #[serde(default = "paper_one", skip_serializing_if = "is_paper_one")]
     lookahead: usize,
     normalisation: Norm,
     training: Option<TrainInfo>,
@@ -175,6 +182,7 @@ impl ModelFile {
                 normalisation: f.norm.clone(),
                 training: f.train.clone(),
                 lookahead: f.lookahead,
+                steps: self.fin_steps,
             }),
         };
         let header = serde_json::to_value(&header).expect("plain data serialises");
@@ -262,8 +270,9 @@ impl ModelFile {
         let n = h.joints.len();
         let param = |e: DeployError| bad(path, e.to_string());
         let mut fin_params = all.take_prefixed(FIN_PREFIX);
+        let fin_steps = h.fin.as_ref().map_or(1, |f| f.steps);
         let params = all
-            .take(&h.architecture.specs(n, h.lookahead))
+            .take(&h.architecture.specs_steps(n, h.lookahead, fin_steps))
             .map_err(param)?;
         if let Some(extra) = all.list.first() {
             return Err(bad(
@@ -286,6 +295,7 @@ impl ModelFile {
                     .take(&Arch::Fin.specs(n, f.lookahead))
                     .map_err(param)?,
                 fin: None,
+                fin_steps: 1,
                 train: f.training,
             })),
             (Arch::FinDwh, None) => return Err(bad(path, "metadata `fin` missing")),
@@ -300,6 +310,7 @@ impl ModelFile {
             norm: h.normalisation,
             params,
             fin,
+            fin_steps,
             train: h.training,
         };
         m.check().map_err(param)?;
@@ -396,22 +407,55 @@ impl ModelFile {
                 ));
             }
         }
-        self.params
-            .check(&self.arch.specs(self.joints.len(), self.lookahead))?;
+        let s = self.fin_steps;
         match (&self.fin, self.arch) {
             (Some(f), Arch::FinDwh)
-                if f.arch == Arch::Fin && f.joints == self.joints && f.lookahead <= k =>
-            {
-                f.check()
+                if f.arch == Arch::Fin
+                    && f.joints == self.joints
+                    && s >= 1
+                    && f.lookahead.saturating_add(s - 1) <= k => {}
+            (None, a) if a != Arch::FinDwh && s == 1 => {}
+            _ => {
+                return Err(param(
+                    FIN_PREFIX,
+                    format!(
+                        "FIN-DWH needs a FIN over the same joints whose lookahead plus its {s} \
+                         step(s) less one is at most its own lookahead {k}; other models have \
+                         none, and 1 step"
+                    ),
+                ))
             }
-            (None, a) if a != Arch::FinDwh => Ok(()),
-            _ => Err(param(
-                FIN_PREFIX,
-                format!(
-                    "FIN-DWH needs a FIN over the same joints with a lookahead of at most its \
-                     own {k}; other models have none"
-                ),
-            )),
         }
+        self.params.check(&self.specs())?;
+        self.fin.as_deref().map_or(Ok(()), ModelFile::check)
+    }
+
+    /// FIN-DWH: (scale, shift) taking this model's standardised window to the inputs of its
+    /// FIN's [`ModelFile::fin_steps`] runs, `x̂[3Nj + c]·scale + shift` for value c of run j,
+    /// the runs one after the other (module docs). `None` for the other architectures.
+    pub fn fin_input_map(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        let f = self.fin.as_deref()?;
+        let point = crate::window::width(self.joints.len(), 0);
+        let (mut scale, mut shift) = (Vec::new(), Vec::new());
+        for j in 0..self.fin_steps {
+            let (a, b) = self.norm.input_map_into(&f.norm, point * j);
+            scale.extend(a);
+            shift.extend(b);
+        }
+        Some((scale, shift))
+    }
+
+    /// The layer table of this model ([`Arch::layout_steps`] for its joints, lookahead and FIN
+    /// steps).
+    pub fn layout(&self) -> crate::arch::Layout {
+        self.arch
+            .layout_steps(self.joints.len(), self.lookahead, self.fin_steps)
+    }
+
+    /// The trainable tensors this model must have ([`Arch::specs_steps`]; FIN-DWH: without its
+    /// FIN).
+    pub fn specs(&self) -> Vec<crate::arch::Spec> {
+        self.arch
+            .specs_steps(self.joints.len(), self.lookahead, self.fin_steps)
     }
 }

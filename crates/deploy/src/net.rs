@@ -419,11 +419,22 @@ enum Body {
         hidden: Mlp,
     },
     Dwh {
-        /// FIN-DWH only: the FIN and the map (scale, shift) from the first values of this
-        /// model's standardised input, as many as the FIN's window has, to FIN's.
-        fin: Option<(Mlp, Vec<f32>, Vec<f32>)>,
+        /// FIN-DWH only: the FIN and its input map.
+        fin: Option<Fin>,
         branches: Box<[Branch; 2]>,
     },
+}
+
+/// The FIN inside a FIN-DWH, run [`ModelFile::fin_steps`] times per window.
+#[derive(Clone, Debug)]
+struct Fin {
+    mlp: Mlp,
+    /// Values in the FIN's own window (W_f).
+    width: usize,
+    /// (scale, shift) from this model's standardised window to the FIN's inputs, W_f values
+    /// per run, the runs one after the other ([`ModelFile::fin_input_map`]).
+    scale: Vec<f32>,
+    shift: Vec<f32>,
 }
 
 /// A model ready for inference.
@@ -433,6 +444,9 @@ pub struct Net {
     n: usize,
     /// Future points in the window (k).
     lookahead: usize,
+    /// Row stride of the workspace's inputs: the window, then the RNN's hidden state or the
+    /// FIN-DWH's FIN predictions.
+    stride: usize,
     dt: f64,
     joints: Vec<String>,
     norm: Norm,
@@ -455,11 +469,11 @@ struct BranchWs {
 /// windows deep.
 #[derive(Clone, Debug)]
 pub struct Workspace {
-    /// Standardised inputs, rows of W + 2N for a window of W values (and, for FIN-DWH / RNN,
-    /// the appended FIN output / hidden state after the first W).
+    /// Standardised inputs, rows of the [`Net`]'s stride: a window of W values, then the RNN's
+    /// hidden state (2N) or the FIN-DWH's FIN predictions (2N each).
     x: Vec<f32>,
-    /// FIN-DWH: the first values of the inputs mapped into FIN's standardisation, rows of the
-    /// FIN's window width.
+    /// FIN-DWH: one FIN run's inputs mapped into FIN's standardisation, rows of the FIN's
+    /// window width.
     xf: Vec<f32>,
     /// Standardised outputs, rows of 2N.
     y: Vec<f32>,
@@ -516,7 +530,7 @@ impl Net {
                 .map(|(prefix, w)| Mlp::new(p, &prefix, w))
                 .collect()
         };
-        let layout = m.arch.layout(n, m.lookahead);
+        let layout = m.layout();
         let body = match &layout {
             Layout::Mlp { .. } => Body::Mlp(mlp(&m.params, &layout)?.remove(0)),
             Layout::Rnn { .. } => {
@@ -528,17 +542,14 @@ impl Net {
                 }
             }
             Layout::Dwh { inputs, f } => {
-                let fin = match m.fin.as_deref() {
-                    Some(fm) => {
-                        let (scale, shift) = m.norm.input_map_into(&fm.norm);
-                        let fl = fm.arch.layout(n, fm.lookahead);
-                        Some((
-                            mlp(&fm.params, &fl)?.remove(0),
-                            scale.iter().map(|&v| v as f32).collect(),
-                            shift.iter().map(|&v| v as f32).collect(),
-                        ))
-                    }
-                    None => None,
+                let fin = match (m.fin.as_deref(), m.fin_input_map()) {
+                    (Some(fm), Some((scale, shift))) => Some(Fin {
+                        mlp: mlp(&fm.params, &fm.layout())?.remove(0),
+                        width: width(n, fm.lookahead),
+                        scale: scale.iter().map(|&v| v as f32).collect(),
+                        shift: shift.iter().map(|&v| v as f32).collect(),
+                    }),
+                    _ => None,
                 };
                 Body::Dwh {
                     fin,
@@ -550,6 +561,7 @@ impl Net {
             arch: m.arch,
             n,
             lookahead: m.lookahead,
+            stride: width(n, m.lookahead) + 2 * n * m.fin_steps,
             dt: m.dt,
             joints: m.joints.clone(),
             norm: m.norm.clone(),
@@ -586,16 +598,13 @@ impl Net {
 
     /// A workspace at rest for this network.
     pub fn workspace(&self) -> Workspace {
-        let (i, o) = (self.window_len(), 2 * self.n);
+        let o = 2 * self.n;
         let fi = match &self.body {
-            Body::Dwh {
-                fin: Some((_, scale, _)),
-                ..
-            } => scale.len(),
+            Body::Dwh { fin: Some(f), .. } => f.width,
             _ => 0,
         };
         let mut ws = Workspace {
-            x: vec![0f32; BLOCK * (i + o)],
+            x: vec![0f32; BLOCK * self.stride],
             xf: vec![0f32; BLOCK * fi],
             y: vec![0f32; BLOCK * o],
             mlp: Vec::new(),
@@ -609,8 +618,8 @@ impl Net {
                 ws.hidden = hidden.workspace();
             }
             Body::Dwh { fin, branches } => {
-                if let Some((f, _, _)) = fin {
-                    ws.mlp = f.workspace();
+                if let Some(f) = fin {
+                    ws.mlp = f.mlp.workspace();
                 }
                 ws.branches = branches
                     .iter()
@@ -683,7 +692,7 @@ impl Net {
         let bad_input = windows.iter().position(|v| !v.is_finite());
         let rows = bad_input.map_or(windows.len(), |k| k - k % i) / i;
         for (x, w) in
-            ws.x.chunks_exact_mut(i + o)
+            ws.x.chunks_exact_mut(self.stride)
                 .zip(windows.chunks_exact(i))
                 .take(rows)
         {
@@ -761,7 +770,7 @@ impl Net {
     #[inline(always)]
     fn forward_portable(&self, ws: &mut Workspace, rows: usize) {
         let (n, i, o) = (self.n, self.window_len(), 2 * self.n);
-        let xs = i + o;
+        let xs = self.stride;
         match &self.body {
             Body::Mlp(m) => {
                 let y = m.apply(&ws.x, xs, rows, &mut ws.mlp);
@@ -772,27 +781,32 @@ impl Net {
                 let y = out.apply(&ws.x, xs, 1, &mut ws.mlp);
                 ws.y[..o].copy_from_slice(&y[..o]);
                 let h = hidden.apply(&ws.x, xs, 1, &mut ws.hidden);
-                ws.x[i..xs].copy_from_slice(&h[..o]);
+                ws.x[i..i + o].copy_from_slice(&h[..o]);
             }
             Body::Dwh { fin, branches } => {
-                let width = if let Some((f, scale, shift)) = fin {
-                    let fi = scale.len();
-                    for (xf, x) in ws
-                        .xf
-                        .chunks_exact_mut(fi)
-                        .zip(ws.x.chunks_exact(xs))
-                        .take(rows)
-                    {
-                        for (((xf, x), s), c) in xf.iter_mut().zip(x).zip(scale).zip(shift) {
-                            *xf = x * s + c;
+                if let Some(f) = fin {
+                    let fi = f.width;
+                    // Run j reads the window from its point j on and writes its prediction
+                    // after the window and the runs before it.
+                    let runs = f.scale.chunks_exact(fi).zip(f.shift.chunks_exact(fi));
+                    for (j, (scale, shift)) in runs.enumerate() {
+                        let from = 3 * n * j;
+                        for (xf, x) in ws
+                            .xf
+                            .chunks_exact_mut(fi)
+                            .zip(ws.x.chunks_exact(xs))
+                            .take(rows)
+                        {
+                            let x = &x[from..from + fi];
+                            for (((xf, x), s), c) in xf.iter_mut().zip(x).zip(scale).zip(shift) {
+                                *xf = x * s + c;
+                            }
                         }
+                        let y = f.mlp.apply(&ws.xf, fi, rows, &mut ws.mlp);
+                        copy_rows(y, f.mlp.np(), &mut ws.x[i + o * j..], xs, o, rows);
                     }
-                    let y = f.apply(&ws.xf, fi, rows, &mut ws.mlp);
-                    copy_rows(y, f.np(), &mut ws.x[i..], xs, o, rows);
-                    i + o
-                } else {
-                    i
-                };
+                }
+                let width = if fin.is_some() { xs } else { i };
                 debug_assert!(branches.iter().all(|b| b.g1.ni == width));
                 for (k, (b, s)) in branches.iter().zip(&mut ws.branches).enumerate() {
                     b.g1.run(&ws.x, xs, rows, &mut s.g1, &mut s.g1_out);

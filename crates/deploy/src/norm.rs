@@ -79,12 +79,14 @@ impl Norm {
         }
     }
 
-    /// (scale, shift) with `x·scale + shift` taking an input standardised by `self` to one
-    /// standardised by `other` (used to feed the FIN inside FIN-DWH).
-    pub fn input_map_into(&self, other: &Norm) -> (Vec<f64>, Vec<f64>) {
+    /// (scale, shift) with `x·scale + shift` taking `self`'s standardised input channels
+    /// `offset …` to `other`'s, one pair per channel of `other` that `self` has (used to feed
+    /// the FIN inside FIN-DWH).
+    pub fn input_map_into(&self, other: &Norm, offset: usize) -> (Vec<f64>, Vec<f64>) {
         self.in_mean
             .iter()
             .zip(&self.in_std)
+            .skip(offset)
             .zip(other.in_mean.iter().zip(&other.in_std))
             .map(|((m, s), (mo, so))| (s / so, (m - mo) / so))
             .unzip()

@@ -31,11 +31,23 @@ pub fn model(arch: Arch, n: usize, seed: u64) -> ModelFile {
 /// [`model`] with `lookahead` future points in its window; a FIN-DWH's FIN keeps the paper's
 /// window (it reads the first 6N values).
 pub fn model_looking_ahead(arch: Arch, n: usize, lookahead: usize, seed: u64) -> ModelFile {
+    model_with_fin_steps(arch, n, lookahead, 1, seed)
+}
+
+/// [`model_looking_ahead`] whose FIN-DWH reads `fin_steps` FIN predictions
+/// ([`ModelFile::fin_steps`]; at most `lookahead`, the FIN keeping the paper's window).
+pub fn model_with_fin_steps(
+    arch: Arch,
+    n: usize,
+    lookahead: usize,
+    fin_steps: usize,
+    seed: u64,
+) -> ModelFile {
     let unit = |k: usize| (vec![0.0; k], vec![1.0; k]);
     let w = crate::window::width(n, lookahead);
     let ((in_mean, in_std), (out_mean, out_std)) = (unit(w), unit(2 * n));
     let list = arch
-        .specs(n, lookahead)
+        .specs_steps(n, lookahead, fin_steps)
         .into_iter()
         .enumerate()
         .map(|(k, s)| {
@@ -77,6 +89,7 @@ pub fn model_looking_ahead(arch: Arch, n: usize, lookahead: usize, seed: u64) ->
         },
         params: Params { list },
         fin: (arch == Arch::FinDwh).then(|| Box::new(model(Arch::Fin, n, seed + 1))),
+        fin_steps,
         train: None,
     }
 }

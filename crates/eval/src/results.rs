@@ -276,11 +276,31 @@ pub struct LookaheadRow {
     pub lookahead: usize,
     /// `dwh` or `fin_dwh`.
     pub method: String,
+    /// FIN-DWH: the FIN predictions its DWH reads (`deploy::ModelFile::fin_steps`); 1 for
+    /// the paper's FIN-DWH and for DWH.
+    #[serde(default = "one")]
+    pub fin_steps: usize,
     /// Trainable parameters (FIN-DWH: without its frozen FIN).
     pub params: usize,
     /// The four metrics, the feed-forward runtime per trajectory and the improvement over the
     /// baseline on the same motions.
     pub summary: MethodSummary,
+}
+
+fn one() -> usize {
+    1
+}
+
+impl LookaheadRow {
+    /// The method as the report names it: `DWH`, `FIN-DWH`, or `FIN-DWH, s FIN steps`.
+    pub fn name(&self) -> String {
+        match (self.method.as_str(), self.fin_steps) {
+            ("fin_dwh", 1) => "FIN-DWH".into(),
+            ("fin_dwh", s) => format!("FIN-DWH, {s} FIN steps"),
+            ("dwh", _) => "DWH".into(),
+            (m, _) => m.into(),
+        }
+    }
 }
 
 /// Walks a value and reports the path of the first non-finite number.

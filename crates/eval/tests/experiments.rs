@@ -118,6 +118,7 @@ fn identity_fc(joints: Vec<String>, dt: f64) -> deploy::ModelFile {
         },
         params,
         fin: None,
+        fin_steps: 1,
         train: None,
     }
 }

@@ -510,13 +510,18 @@ fn calibration_table_brackets_the_papers_values_without_padding_inside() {
 fn the_lookahead_table_renders_its_rows_and_old_results_load_without_it() {
     let dir = tempfile::tempdir().unwrap();
     let mut results = synthetic();
-    let row = |k: usize, method: &str, f: f64| eval::LookaheadRow {
+    let row = |k: usize, method: &str, s: usize, f: f64| eval::LookaheadRow {
         lookahead: k,
         method: method.into(),
+        fin_steps: s,
         params: 1000 + k,
         summary: method_summary_with_improvement(f),
     };
-    results.lookahead = Some(vec![row(1, "dwh", 0.8), row(5, "fin_dwh", 0.5)]);
+    results.lookahead = Some(vec![
+        row(1, "dwh", 1, 0.8),
+        row(5, "fin_dwh", 1, 0.5),
+        row(5, "fin_dwh", 5, 0.5),
+    ]);
     // An ILC with no error at all: the gap is the baseline's error, half of it closed at 0.5.
     results.methods.insert("ilc".into(), method(0.0, None));
     write_report(dir.path(), &results, None).unwrap();
@@ -525,6 +530,12 @@ fn the_lookahead_table_renders_its_rows_and_old_results_load_without_it() {
     // The gap table lists k > 1 beside the paper's rows (k = 1 is those rows).
     assert!(
         md.contains("| FIN-DWH, lookahead k = 5 (training seed 7) | 50% | 50% | 50% | 50% |"),
+        "{md}"
+    );
+    assert!(
+        md.contains(
+            "| FIN-DWH, 5 FIN steps, lookahead k = 5 (training seed 7) | 50% | 50% | 50% | 50% |"
+        ),
         "{md}"
     );
     assert!(!md.contains("lookahead k = 1 "), "{md}");
@@ -537,9 +548,18 @@ fn the_lookahead_table_renders_its_rows_and_old_results_load_without_it() {
         md.contains("| 5 | FIN-DWH | 1005 | 0.0345±0.0030 (+50%) |"),
         "{md}"
     );
+    assert!(
+        md.contains("| 5 | FIN-DWH, 5 FIN steps | 1005 | 0.0345±0.0030 (+50%) |"),
+        "{md}"
+    );
     let json = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
     let back: Results = serde_json::from_str(&json).unwrap();
     assert_eq!(back, results);
+    // A row written before FIN steps existed reads as the paper's one step.
+    let mut old = serde_json::to_value(&results.lookahead.as_ref().unwrap()[2]).unwrap();
+    old.as_object_mut().unwrap().remove("fin_steps");
+    let old: eval::LookaheadRow = serde_json::from_value(old).unwrap();
+    assert_eq!(old.fin_steps, 1);
     // A NaN in the study is named by its path.
     results.lookahead.as_mut().unwrap()[1].summary.vel.mean = f64::NAN;
     match results.check_finite() {

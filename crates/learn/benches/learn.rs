@@ -65,6 +65,7 @@ fn fin_dwh() -> ModelFile {
         norm: norm(42, 14),
         params: learn::init::init(&arch.specs(7, 1), 1),
         fin,
+        fin_steps: 1,
         train: None,
     };
     model(Arch::FinDwh, Some(Box::new(model(Arch::Fin, None))))

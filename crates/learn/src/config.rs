@@ -34,11 +34,12 @@ pub struct TrainConfig {
     pub tail_s: f64,
     /// Future desired points k in the input window (`deploy::window`); the paper's 1, which
     /// is left out of the stored options so they read as before.
-    #[serde(
-        default = "paper_lookahead",
-        skip_serializing_if = "is_paper_lookahead"
-    )]
+    #[serde(default = "paper_one", skip_serializing_if = "is_paper_one")]
     pub lookahead: usize,
+    /// FIN-DWH only: FIN predictions its DWH reads (`deploy::ModelFile::fin_steps`; the FIN on
+    /// the windows from t to t + s − 1); the paper's 1, left out of the stored options then.
+    #[serde(default = "paper_one", skip_serializing_if = "is_paper_one")]
+    pub fin_steps: usize,
     /// Fine-tunes only: SHA-256 (hex) of the model file's bytes the run started from, so a
     /// fine-tuned file says it is one and which file it came from (`sha256sum` of that file).
     /// Set by [`crate::finetune`] from its initial model; a fresh run has none, and then the
@@ -47,12 +48,13 @@ pub struct TrainConfig {
     pub init_sha256: Option<String>,
 }
 
-fn paper_lookahead() -> usize {
+/// The paper's lookahead and FIN steps, both 1.
+fn paper_one() -> usize {
     1
 }
 
-fn is_paper_lookahead(k: &usize) -> bool {
-    *k == paper_lookahead()
+fn is_paper_one(k: &usize) -> bool {
+    *k == paper_one()
 }
 
 impl TrainConfig {
@@ -69,7 +71,8 @@ impl TrainConfig {
             seed: 0,
             train_fin: false,
             tail_s: 0.0,
-            lookahead: paper_lookahead(),
+            lookahead: paper_one(),
+            fin_steps: paper_one(),
             init_sha256: None,
         }
     }
@@ -177,6 +180,13 @@ impl TrainConfig {
             return bad(format!("tail_s {} s must be in [0, 60]", self.tail_s));
         }
         deploy::window::check_lookahead(self.lookahead).map_err(LearnError::Config)?;
+        if !(1..=self.lookahead).contains(&self.fin_steps) {
+            return bad(format!(
+                "fin_steps {} must be 1 to the lookahead {}: the FIN's windows lie inside the \
+                 model's",
+                self.fin_steps, self.lookahead
+            ));
+        }
         if !(self.val_frac > 0.0 && self.val_frac < 1.0) {
             return bad(format!(
                 "val_frac {} must be in (0, 1): early stopping needs held-out trajectories",

@@ -114,11 +114,10 @@ enum Body {
     Dwh(Dwh),
     FinDwh {
         fin: Mlp,
-        /// FIN-DWH standardised input → FIN standardised input: x·scale + shift, over the first
-        /// values of x, as many as the FIN's window has (all of them when both look ahead
-        /// equally far).
-        scale: Tensor,
-        shift: Tensor,
+        /// One per FIN run j (`ModelFile::fin_steps`): the first value of x it reads (3Nj)
+        /// and the map x·scale + shift of the FIN's window width from there into FIN's
+        /// standardised input.
+        runs: Vec<(usize, Tensor, Tensor)>,
         dwh: Dwh,
     },
 }
@@ -193,7 +192,7 @@ impl Graph {
     /// inside a FIN-DWH does too only when `train_fin` (the unfrozen ablation).
     pub fn new(model: &ModelFile, dtype: DType, train_fin: bool) -> Result<Graph, LearnError> {
         let n = model.joints.len();
-        model.params.check(&model.arch.specs(n, model.lookahead))?;
+        model.params.check(&model.specs())?;
         let mut vars = Vec::new();
         let mut b = Builder {
             params: &model.params,
@@ -202,7 +201,7 @@ impl Graph {
             trainable: true,
             vars: &mut vars,
         };
-        let body = match (model.arch, model.arch.layout(n, model.lookahead)) {
+        let body = match (model.arch, model.layout()) {
             (_, Layout::Mlp { net }) => Body::Mlp(b.mlp("net", &net)?),
             (_, Layout::Rnn { out, hidden }) => Body::Rnn(Rnn {
                 out: b.mlp("out.net", &out)?,
@@ -218,7 +217,7 @@ impl Graph {
                         name: FIN_PREFIX.into(),
                         what: "a FIN-DWH model needs its FIN".into(),
                     })?;
-                let fin_layout = fin.arch.layout(n, fin.lookahead);
+                let fin_layout = fin.layout();
                 let mut fb = Builder {
                     params: &fin.params,
                     prefix: FIN_PREFIX,
@@ -228,12 +227,20 @@ impl Graph {
                 };
                 let (prefix, widths) = fin_layout.mlps().swap_remove(0);
                 let fin_mlp = fb.mlp(&prefix, widths)?;
-                let (scale, shift) = model.norm.input_map_into(&fin.norm);
-                let k = scale.len();
+                let (scale, shift) = model.fin_input_map().unwrap_or_default();
+                let wf = deploy::window::width(n, fin.lookahead);
+                let tensor = |v: &[f64]| -> CResult<Tensor> {
+                    Tensor::from_slice(v, wf, &Device::Cpu)?.to_dtype(dtype)
+                };
+                let runs = scale
+                    .chunks_exact(wf)
+                    .zip(shift.chunks_exact(wf))
+                    .enumerate()
+                    .map(|(j, (a, b))| Ok((3 * n * j, tensor(a)?, tensor(b)?)))
+                    .collect::<CResult<_>>()?;
                 Body::FinDwh {
                     fin: fin_mlp,
-                    scale: Tensor::from_vec(scale, k, &Device::Cpu)?.to_dtype(dtype)?,
-                    shift: Tensor::from_vec(shift, k, &Device::Cpu)?.to_dtype(dtype)?,
+                    runs,
                     dwh,
                 }
             }
@@ -256,21 +263,21 @@ impl Graph {
         }
     }
 
-    /// FIN-DWH: concat(x, FIN(x)), the DWH's input, the FIN reading the first values of x
-    /// (its own window). Other models: `x` unchanged.
+    /// FIN-DWH: concat(x, FIN(x₀), …, FIN(x_{s−1})), the DWH's input, run j of the FIN
+    /// reading its own window from point j of x (`deploy::ModelFile` documents the wiring).
+    /// Other models: `x` unchanged.
     pub fn augment(&self, x: &Tensor) -> CResult<Tensor> {
         match &self.body {
-            Body::FinDwh {
-                fin, scale, shift, ..
-            } => {
-                let (wf, w) = (scale.dim(0)?, x.dim(D::Minus1)?);
-                let xin = if wf < w {
-                    &x.narrow(D::Minus1, 0, wf)?
-                } else {
-                    x
-                };
-                let xf = xin.broadcast_mul(scale)?.broadcast_add(shift)?;
-                Tensor::cat(&[x, &fin.forward(&xf)?], D::Minus1)
+            Body::FinDwh { fin, runs, .. } => {
+                let mut parts = vec![x.clone()];
+                for (from, scale, shift) in runs {
+                    let xf = x
+                        .narrow(D::Minus1, *from, scale.dim(0)?)?
+                        .broadcast_mul(scale)?
+                        .broadcast_add(shift)?;
+                    parts.push(fin.forward(&xf)?);
+                }
+                Tensor::cat(&parts, D::Minus1)
             }
             _ => Ok(x.clone()),
         }

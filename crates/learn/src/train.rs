@@ -232,7 +232,7 @@ impl Prepared {
         };
         let mut m = self.base.clone();
         let fp = all.take_prefixed(FIN_PREFIX);
-        m.params = all.take(&self.arch.specs(n, m.lookahead))?;
+        m.params = all.take(&m.specs())?;
         if let (Some(fin), false) = (m.fin.as_mut(), fp.list.is_empty()) {
             let mut fp = fp;
             fin.params = fp.take(&Arch::Fin.specs(n, fin.lookahead))?;
@@ -362,13 +362,18 @@ pub fn prepare_finetune(
     init: &ModelFile,
 ) -> Result<Prepared, LearnError> {
     check_init(arch, init, data)?;
-    if init.lookahead != cfg.lookahead {
-        return Err(LearnError::InitMismatch {
-            field: "lookahead",
-            init: init.lookahead.to_string(),
-            what: "the training options",
-            want: cfg.lookahead.to_string(),
-        });
+    for (field, have, want) in [
+        ("lookahead", init.lookahead, cfg.lookahead),
+        ("fin_steps", init.fin_steps, cfg.fin_steps),
+    ] {
+        if have != want {
+            return Err(LearnError::InitMismatch {
+                field,
+                init: have.to_string(),
+                what: "the training options",
+                want: want.to_string(),
+            });
+        }
     }
     let sha: String = Sha256::digest(init.to_bytes()?)
         .iter()
@@ -388,6 +393,12 @@ fn prepare_from(
     start: Start,
 ) -> Result<Prepared, LearnError> {
     cfg.check()?;
+    if arch != Arch::FinDwh && cfg.fin_steps != 1 {
+        return Err(LearnError::Config(format!(
+            "fin_steps {} applies to fin_dwh only; the model is {arch}",
+            cfg.fin_steps
+        )));
+    }
     data.validate()?;
     let n = data.meta.joints.len();
     if data.records.len() < 2 {
@@ -431,7 +442,7 @@ fn prepare_from(
         Start::Fresh { .. } => {
             let xs: Vec<&[f64]> = tr_pairs.iter().map(|p| p.x.as_slice()).collect();
             let ys: Vec<&[f64]> = tr_pairs.iter().map(|p| p.y.as_slice()).collect();
-            let specs = arch.specs(n, cfg.lookahead);
+            let specs = arch.specs_steps(n, cfg.lookahead, cfg.fin_steps);
             (Norm::fit(&xs, ni, &ys, no), init(&specs, cfg.seed))
         }
     };
@@ -447,6 +458,7 @@ fn prepare_from(
         norm: norm.clone(),
         params,
         fin,
+        fin_steps: cfg.fin_steps,
         train: None,
     };
     base.check()?;
@@ -614,8 +626,9 @@ pub fn fit(
 /// Trains `arch` on `data` and writes the best weights to `out` (safetensors).
 ///
 /// For FIN-DWH, `fin` is the trained FIN to freeze inside; without one a FIN is trained first
-/// (with [`TrainConfig::paper`]`(Fin)`'s learning rate and batch and `cfg`'s other options) and
-/// saved as `<out stem>.fin.safetensors`. Other architectures ignore `fin`.
+/// (with [`TrainConfig::paper`]`(Fin)`'s learning rate and batch, the widest window its
+/// `cfg.fin_steps` runs leave room for, k − s + 1, and `cfg`'s other options) and saved as
+/// `<out stem>.fin.safetensors`. Other architectures ignore `fin`.
 pub fn train(
     arch: Arch,
     data: &Dataset,
@@ -633,6 +646,8 @@ pub fn train(
                 lr: Arch::Fin.paper_lr(),
                 batch: Arch::Fin.paper_batch(),
                 train_fin: false,
+                lookahead: cfg.lookahead + 1 - cfg.fin_steps,
+                fin_steps: 1,
                 ..cfg.clone()
             };
             let fin_out = sibling(out, "fin.safetensors");

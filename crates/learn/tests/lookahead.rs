@@ -65,8 +65,13 @@ fn the_training_graph_equals_the_deployment_forward_for_k_future_points() {
     for (t, row) in windows.chunks_exact_mut(w).enumerate() {
         deploy::window::window(&d.pos, &d.vel, &d.acc, d.len(), t, k, row);
     }
-    for arch in Arch::ALL {
-        let m = testing::model_looking_ahead(arch, 7, k, 9);
+    // The five architectures, and a FIN-DWH whose DWH reads three FIN steps.
+    let models = Arch::ALL
+        .map(|arch| testing::model_looking_ahead(arch, 7, k, 9))
+        .into_iter()
+        .chain([testing::model_with_fin_steps(Arch::FinDwh, 7, k, 3, 9)]);
+    for m in models {
+        let arch = format!("{} s={}", m.arch, m.fin_steps);
         let reference = candle_forward(&m, &windows, w);
         let net = deploy::Net::new(&m).unwrap();
         let mut y = vec![0.0; 49 * 14];
@@ -115,4 +120,54 @@ fn a_run_stores_its_lookahead_and_refuses_zero() {
     // The paper's k = 1 leaves the stored options as they were.
     let m1 = train(Arch::Fc, &ds, &cfg(Arch::Fc, 1), None, &out1, &quiet).unwrap();
     assert!(m1.train.unwrap().config.get("lookahead").is_none());
+}
+
+#[test]
+fn a_fin_dwh_with_fin_steps_stores_them_and_trains_its_fin_on_the_window_left() {
+    let ds = common::dataset(6);
+    let dir = tempfile::tempdir().unwrap();
+    let quiet = RunOptions::default();
+    let cfg = |arch: Arch, fin_steps: usize| TrainConfig {
+        epochs: 3,
+        lr: 3e-3,
+        batch: 4,
+        lookahead: 3,
+        fin_steps,
+        ..TrainConfig::paper(arch)
+    };
+    let out = dir.path().join("m.safetensors");
+    // Only a FIN-DWH has FIN steps, and they must fit the window.
+    for (arch, s) in [(Arch::Dwh, 2), (Arch::FinDwh, 4), (Arch::FinDwh, 0)] {
+        match train(arch, &ds, &cfg(arch, s), None, &out, &quiet) {
+            Err(LearnError::Config(what)) => assert!(what.contains("fin_steps"), "{what}"),
+            other => panic!("{arch} with {s} FIN steps: {other:?}"),
+        }
+    }
+    let m = train(Arch::FinDwh, &ds, &cfg(Arch::FinDwh, 2), None, &out, &quiet).unwrap();
+    assert_eq!(ModelFile::load(&out).unwrap(), m);
+    // The FIN trained first gets the widest window two runs leave room for: k − s + 1 = 2.
+    assert_eq!((m.fin_steps, m.fin.as_ref().unwrap().lookahead), (2, 2));
+    assert_eq!(m.train.as_ref().unwrap().config["fin_steps"], 2);
+    // G1 reads the window (3N·4) and two FIN predictions (2N each).
+    let g1 = m.params.find("branch1.G1.b_coeff").unwrap();
+    assert_eq!(g1.shape[1], 84 + 28);
+    let (cmd, _) = deploy::feedforward(
+        &deploy::Net::new(&m).unwrap(),
+        &ds.records[0].desired,
+        &m.robot.limits,
+    )
+    .unwrap();
+    assert!(cmd.pos.iter().all(|v| v.is_finite()));
+    // The paper's one step is left out of the stored options.
+    let out1 = dir.path().join("m1.safetensors");
+    let m1 = train(
+        Arch::FinDwh,
+        &ds,
+        &cfg(Arch::FinDwh, 1),
+        None,
+        &out1,
+        &quiet,
+    )
+    .unwrap();
+    assert!(m1.train.unwrap().config.get("fin_steps").is_none());
 }

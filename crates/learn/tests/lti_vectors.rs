@@ -102,6 +102,7 @@ fn case_model(case: &Value) -> ModelFile {
         norm: norm(42, 14),
         params: learn::init::init(&Arch::Fin.specs(7, 1), 1),
         fin: None,
+        fin_steps: 1,
         train: None,
     };
     ModelFile {
@@ -113,6 +114,7 @@ fn case_model(case: &Value) -> ModelFile {
         norm: norm(42, 14),
         params,
         fin: Some(Box::new(fin)),
+        fin_steps: 1,
         train: None,
     }
 }

@@ -63,6 +63,7 @@ fn model(arch: Arch, seed: u64) -> ModelFile {
         norm: norm(42, 14, seed as f64 + 1.0),
         params,
         fin,
+        fin_steps: 1,
         train: None,
     }
 }

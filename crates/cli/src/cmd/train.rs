@@ -82,6 +82,10 @@ pub struct Args {
     /// Future desired points in the input window (the paper's 1; see deploy::window).
     #[arg(long)]
     lookahead: Option<usize>,
+    /// FIN-DWH: FIN predictions its DWH reads, the FIN run on the windows from t to t + s − 1
+    /// inside the lookahead window (the paper's 1; at most --lookahead).
+    #[arg(long)]
+    fin_steps: Option<usize>,
     /// Continue from the checkpoint `<out>.ckpt` when it exists.
     #[arg(long)]
     resume: bool,
@@ -133,7 +137,11 @@ fn in_data(args: &Args, e: LearnError) -> TrainCmdError {
 
 pub fn run(args: &Args) -> Result<(), TrainCmdError> {
     if args.model != Arch::FinDwh {
-        for (set, option) in [(args.fin.is_some(), "fin"), (args.train_fin, "train-fin")] {
+        for (set, option) in [
+            (args.fin.is_some(), "fin"),
+            (args.train_fin, "train-fin"),
+            (args.fin_steps.is_some(), "fin-steps"),
+        ] {
             if set {
                 return Err(TrainCmdError::NotFinDwh {
                     option,
@@ -178,6 +186,10 @@ pub fn run(args: &Args) -> Result<(), TrainCmdError> {
             .lookahead
             .or(init.as_ref().map(|m| m.lookahead))
             .unwrap_or(base.lookahead),
+        fin_steps: args
+            .fin_steps
+            .or(init.as_ref().map(|m| m.fin_steps))
+            .unwrap_or(base.fin_steps),
         init_sha256: None,
     };
     let bar = crate::progress::Bars::new().epochs(args.model.name(), cfg.epochs as u64);

@@ -56,6 +56,7 @@ pub fn model(arch: Arch, limits: &[JointLimit], weight: f32, rng: &mut Rng) -> M
         },
         params: Params { list },
         fin,
+        fin_steps: 1,
         train: None,
     }
 }

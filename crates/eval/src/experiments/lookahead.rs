@@ -10,6 +10,10 @@
 //! trained two at a time, each on its own thread (as [`crate::schedule`] does), and written to
 //! `<work>/lookahead/<key>_k<k>.safetensors`. The runtime is that of one `deploy::feedforward`
 //! call per trajectory, timed one trajectory at a time, as in Table I's runtime column.
+//!
+//! For each k > 1 one more FIN-DWH reads k FIN predictions (`deploy::ModelFile::fin_steps`):
+//! the same FIN run on each of the k paper windows inside the k-window, so the DWH sees the
+//! arm predicted at t + 1, …, t + k (`<work>/lookahead/fin_dwh_k<k>_s<k>.safetensors`).
 
 use super::execute::{evaluate, Control};
 use super::main_table::simulator;
@@ -31,21 +35,47 @@ pub type LookaheadEpoch = Arc<dyn Fn(usize, Learned, &Epoch) + Send + Sync>;
 /// The methods compared for each k, in table order.
 const METHODS: [Learned; 2] = [Learned::Dwh, Learned::FinDwh];
 
-/// One training of the study: a method with a lookahead.
+/// One training of the study: a method with a lookahead and (FIN-DWH) FIN steps.
 #[derive(Clone, Copy)]
 struct Job {
     method: Learned,
     k: usize,
+    fin_steps: usize,
 }
 
 impl Job {
+    /// The study's jobs for lookahead `k`: [`METHODS`], then FIN-DWH with `k` FIN steps when
+    /// k > 1.
+    fn for_lookahead(k: usize) -> impl Iterator<Item = Job> {
+        let paper = METHODS.map(|method| Job {
+            method,
+            k,
+            fin_steps: 1,
+        });
+        let steps = (k > 1).then_some(Job {
+            method: Learned::FinDwh,
+            k,
+            fin_steps: k,
+        });
+        paper.into_iter().chain(steps)
+    }
+
+    /// `<method>_k<k>`, with `_s<s>` for more than one FIN step.
+    fn key(self) -> String {
+        match self.fin_steps {
+            1 => format!("{}_k{}", self.method.key(), self.k),
+            s => format!("{}_k{}_s{s}", self.method.key(), self.k),
+        }
+    }
+
     fn out(self, dir: &Path) -> PathBuf {
-        dir.join(format!("{}_k{}.safetensors", self.method.key(), self.k))
+        dir.join(format!("{}.safetensors", self.key()))
     }
 
     fn config(self, seed: u64) -> TrainConfig {
         TrainConfig {
             lookahead: self.k,
+            fin_steps: self.fin_steps,
             ..self.method.config(seed)
         }
     }
@@ -77,7 +107,7 @@ fn train_jobs(
                         let (arch, cfg) = (job.method.arch(), job.config(seed));
                         learn::train(arch, data, &cfg, fin, &job.out(dir), &opts).map_err(
                             |source| EvalError::Learn {
-                                method: format!("{} k={}", job.method.key(), job.k),
+                                method: job.key(),
                                 source: Box::new(source),
                             },
                         )
@@ -94,10 +124,11 @@ fn train_jobs(
     Ok(done)
 }
 
-/// For each lookahead in `ks` (each 1 to `deploy::window::MAX_LOOKAHEAD`), trains DWH and
-/// FIN-DWH on `data` with `seed` and evaluates them on the first `n_eval` (at least 2) main
-/// evaluation motions at the main tables' speed: one row per (k, method), in the order of `ks`,
-/// DWH first, with the improvement over the baseline on the same motions. Models go to
+/// For each lookahead in `ks` (each 1 to `deploy::window::MAX_LOOKAHEAD`), trains DWH,
+/// FIN-DWH and (k > 1) FIN-DWH with k FIN steps on `data` with `seed` and evaluates them on the
+/// first `n_eval` (at least 2) main evaluation motions at the main tables' speed: one row per
+/// model, in the order of `ks`, DWH first, with the improvement over the baseline on the same
+/// motions. Models go to
 /// `<work>/lookahead/`; `on_epoch` hears every epoch (from the training threads).
 pub fn lookahead_study(
     setup: &Setup,
@@ -131,12 +162,10 @@ pub fn lookahead_study(
     let fin_job = Job {
         method: Learned::Fin,
         k: 1,
+        fin_steps: 1,
     };
     let fin = train_jobs(&[fin_job], data, seed, &dir, None, &on_epoch)?.remove(0);
-    let jobs: Vec<Job> = ks
-        .iter()
-        .flat_map(|&k| METHODS.map(|method| Job { method, k }))
-        .collect();
+    let jobs: Vec<Job> = ks.iter().flat_map(|&k| Job::for_lookahead(k)).collect();
     let models = train_jobs(&jobs, data, seed, &dir, Some(&fin), &on_epoch)?;
 
     let motions =
@@ -155,7 +184,7 @@ pub fn lookahead_study(
     jobs.iter()
         .zip(&models)
         .map(|(job, model)| {
-            let key = format!("{} k={}", job.method.key(), job.k);
+            let key = job.key();
             let stage = format!("lookahead: {key}");
             let run = evaluate(
                 setup,
@@ -169,7 +198,12 @@ pub fn lookahead_study(
             Ok(LookaheadRow {
                 lookahead: job.k,
                 method: job.method.key().to_string(),
-                params: job.method.arch().params_for(model.joints.len(), job.k),
+                fin_steps: job.fin_steps,
+                params: model
+                    .specs()
+                    .iter()
+                    .map(|s| s.shape.iter().product::<usize>())
+                    .sum(),
                 summary: run.summary(&key, Some(baseline))?,
             })
         })

@@ -66,13 +66,11 @@ pub(crate) fn gap_table(out: &mut String, r: &Results) {
     let n_ilc = r.methods.get("ilc").map_or(0, |m| m.n);
     let ahead = r.lookahead.iter().flatten();
     for l in ahead.filter(|l| l.lookahead > 1 && l.summary.n == n_ilc) {
-        let name = LEARNED
-            .iter()
-            .find(|(k, _)| *k == l.method)
-            .map_or("?", |(_, n)| n);
         let name = format!(
-            "{name}, lookahead k = {} (training seed {})",
-            l.lookahead, r.run.seed
+            "{}, lookahead k = {} (training seed {})",
+            l.name(),
+            l.lookahead,
+            r.run.seed
         );
         row(out, &name, &l.summary);
     }

@@ -14,7 +14,7 @@ pub(crate) fn lookahead_section(out: &mut String, r: &Results) {
     let _ = writeln!(out, "### Lookahead windows\n");
     let _ = writeln!(
         out,
-        "The paper's future work: the models' input window holds the desired points t, t + 1, …, t + k (the paper: k = 1); a point past the trajectory's end repeats its final point. Each model trained as in the tables, with one FIN (k = 1) frozen inside every FIN-DWH; {n} held-out trajectories, improvements over the baseline on the same motions and noise.\n"
+        "The paper's future work: the models' input window holds the desired points t, t + 1, …, t + k (the paper: k = 1); a point past the trajectory's end repeats its final point. Each model trained as in the tables, with one FIN (k = 1) frozen inside every FIN-DWH. FIN-DWH with s FIN steps (beyond the paper): its DWH also reads the FIN's predictions from the windows that start 1, …, s − 1 points later, the arm at t + 1, …, t + s. {n} held-out trajectories, improvements over the baseline on the same motions and noise.\n"
     );
     head(
         out,
@@ -35,11 +35,7 @@ pub(crate) fn lookahead_section(out: &mut String, r: &Results) {
         let cell = |s, dp, pick: fn(&crate::results::Improvement) -> Option<f64>| {
             format!("{} ({})", pm(s, dp), signed_pct(imp.and_then(pick)))
         };
-        let name = if row.method == "fin_dwh" {
-            "FIN-DWH"
-        } else {
-            "DWH"
-        };
+        let name = row.name();
         let _ = writeln!(
             out,
             "| {} | {name} | {} | {} | {} | {} | {} | {} |",
