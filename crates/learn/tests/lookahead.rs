@@ -86,18 +86,31 @@ fn the_training_graph_equals_the_deployment_forward_for_k_future_points() {
     }
 }
 
+/// A three-epoch run of `arch` with `lookahead` future points and `fin_steps` FIN steps.
+fn short(arch: Arch, lookahead: usize, fin_steps: usize) -> TrainConfig {
+    TrainConfig {
+        epochs: 3,
+        lr: 3e-3,
+        batch: 4,
+        lookahead,
+        fin_steps,
+        ..TrainConfig::paper(arch)
+    }
+}
+
+/// `m`'s feed-forward of the first recording's desired trajectory is finite.
+fn feeds_forward(m: &ModelFile, ds: &record::Dataset) {
+    let net = deploy::Net::new(m).unwrap();
+    let (cmd, _) = deploy::feedforward(&net, &ds.records[0].desired, &m.robot.limits).unwrap();
+    assert!(cmd.pos.iter().all(|v| v.is_finite()));
+}
+
 #[test]
 fn a_run_stores_its_lookahead_and_refuses_zero() {
     let ds = common::dataset(6);
     let dir = tempfile::tempdir().unwrap();
     let quiet = RunOptions::default();
-    let cfg = |arch: Arch, lookahead: usize| TrainConfig {
-        epochs: 3,
-        lr: 3e-3,
-        batch: 4,
-        lookahead,
-        ..TrainConfig::paper(arch)
-    };
+    let cfg = |arch: Arch, lookahead: usize| short(arch, lookahead, 1);
     let out = dir.path().join("m.safetensors");
     let out1 = dir.path().join("m1.safetensors");
     assert!(matches!(
@@ -110,13 +123,7 @@ fn a_run_stores_its_lookahead_and_refuses_zero() {
     assert_eq!((m.lookahead, m.fin.as_ref().unwrap().lookahead), (2, 2));
     assert_eq!(m.norm.in_mean.len(), 63);
     assert_eq!(m.train.as_ref().unwrap().config["lookahead"], 2);
-    let (cmd, _) = deploy::feedforward(
-        &deploy::Net::new(&m).unwrap(),
-        &ds.records[0].desired,
-        &m.robot.limits,
-    )
-    .unwrap();
-    assert!(cmd.pos.iter().all(|v| v.is_finite()));
+    feeds_forward(&m, &ds);
     // The paper's k = 1 leaves the stored options as they were.
     let m1 = train(Arch::Fc, &ds, &cfg(Arch::Fc, 1), None, &out1, &quiet).unwrap();
     assert!(m1.train.unwrap().config.get("lookahead").is_none());
@@ -127,14 +134,7 @@ fn a_fin_dwh_with_fin_steps_stores_them_and_trains_its_fin_on_the_window_left() 
     let ds = common::dataset(6);
     let dir = tempfile::tempdir().unwrap();
     let quiet = RunOptions::default();
-    let cfg = |arch: Arch, fin_steps: usize| TrainConfig {
-        epochs: 3,
-        lr: 3e-3,
-        batch: 4,
-        lookahead: 3,
-        fin_steps,
-        ..TrainConfig::paper(arch)
-    };
+    let cfg = |arch: Arch, fin_steps: usize| short(arch, 3, fin_steps);
     let out = dir.path().join("m.safetensors");
     // Only a FIN-DWH has FIN steps, and they must fit the window.
     for (arch, s) in [(Arch::Dwh, 2), (Arch::FinDwh, 4), (Arch::FinDwh, 0)] {
@@ -151,13 +151,7 @@ fn a_fin_dwh_with_fin_steps_stores_them_and_trains_its_fin_on_the_window_left() 
     // G1 reads the window (3N·4) and two FIN predictions (2N each).
     let g1 = m.params.find("branch1.G1.b_coeff").unwrap();
     assert_eq!(g1.shape[1], 84 + 28);
-    let (cmd, _) = deploy::feedforward(
-        &deploy::Net::new(&m).unwrap(),
-        &ds.records[0].desired,
-        &m.robot.limits,
-    )
-    .unwrap();
-    assert!(cmd.pos.iter().all(|v| v.is_finite()));
+    feeds_forward(&m, &ds);
     // The paper's one step is left out of the stored options.
     let out1 = dir.path().join("m1.safetensors");
     let m1 = train(
