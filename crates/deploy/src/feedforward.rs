@@ -15,8 +15,8 @@
 //!    Smoothing only the small learned correction removes the noise the paper's filter is
 //!    for and leaves the desired trajectory exact: on 40 held-out Baxter motions the same
 //!    FIN-DWH model tracks 15 % better (BENCHMARKS.md);
-//! 2. over the last part of the final deceleration ([`goal_blend_samples`]: half of it, 0.25 to
-//!    1 s) the commands are blended smoothly back onto the
+//! 2. over the last part of the final deceleration (the arm's [`GoalBlend`], from the model
+//!    file: on Baxter half of it, 0.25 to 1 s) the commands are blended smoothly back onto the
 //!    desired trajectory, so the final command is exactly the goal (θd(T−1), θ̇d(T−1)). The
 //!    inner controller holds the final command until the arm settles, and its integral action
 //!    drives the arm exactly there: a learned correction, useful while moving, would otherwise
@@ -38,6 +38,7 @@
 use crate::error::DeployError;
 use crate::net::{Net, Workspace};
 use crate::window::window;
+use record::GoalBlend;
 use robot::JointLimit;
 use traj::{SavGol, Trajectory};
 
@@ -46,42 +47,11 @@ pub const SAVGOL_WINDOW: usize = 21;
 /// The paper's Savitzky–Golay polynomial order.
 pub const SAVGOL_ORDER: usize = 2;
 
-/// Shortest goal blend (s): the blend of a trajectory that stops abruptly.
-pub const GOAL_BLEND_MIN_S: f64 = 0.25;
-/// Longest goal blend (s).
-pub const GOAL_BLEND_MAX_S: f64 = 1.0;
-/// Share of the final deceleration that the goal blend spans.
-pub const GOAL_BLEND_DECEL_SHARE: f64 = 0.5;
-
-/// Samples of the goal blend for `desired`: [`GOAL_BLEND_DECEL_SHARE`] of its final
-/// deceleration, from the last peak of the desired speed ‖θ̇d‖ (over all joints) to the end,
-/// within [`GOAL_BLEND_MIN_S`, `GOAL_BLEND_MAX_S`], and at least one sample.
-///
-/// Why it scales with the deceleration: a fixed 0.25 s took the learned lead away too late on
-/// slow, long approaches (the arm overshot the goal by 9–15 mrad and had to come back) and
-/// too early on others (the arm stopped short and crept in on the inner integral). On the
-/// held-out kinds of motion, half the deceleration settled the arm sooner on every kind and
-/// tracked as well (BENCHMARKS.md).
-pub fn goal_blend_samples(desired: &Trajectory) -> usize {
-    let t_len = desired.len();
-    if t_len == 0 {
-        return 1;
-    }
-    let speed = |t: usize| desired.vel.row(t).norm();
-    let mut peak = t_len - 1;
-    while peak > 0 && speed(peak - 1) >= speed(peak) {
-        peak -= 1;
-    }
-    let decel_s = (t_len - 1 - peak) as f64 * desired.dt;
-    let blend_s = (GOAL_BLEND_DECEL_SHARE * decel_s).clamp(GOAL_BLEND_MIN_S, GOAL_BLEND_MAX_S);
-    ((blend_s / desired.dt).round() as usize).clamp(1, t_len)
-}
-
-/// Blend `cmd` onto `desired` over the last [`goal_blend_samples`]: weight 0 before, rising as
+/// Blend `cmd` onto `desired` over the last [`GoalBlend::samples`]: weight 0 before, rising as
 /// a smoothstep to 1 at the final sample, so the final command equals the desired final point.
-fn blend_goal(cmd: &mut Trajectory, desired: &Trajectory) {
+fn blend_goal(cmd: &mut Trajectory, desired: &Trajectory, rule: &GoalBlend) {
     let t_len = cmd.len();
-    let k = goal_blend_samples(desired).min(t_len);
+    let k = rule.samples(desired).min(t_len);
     for i in 0..k {
         let t = t_len - k + i;
         let x = (i + 1) as f64 / k as f64;
@@ -220,7 +190,7 @@ pub fn feedforward(
             *m = d + sg.apply_columns(&(&*m - d))?;
         }
     }
-    blend_goal(&mut cmd, desired);
+    blend_goal(&mut cmd, desired, net.goal_blend());
     let mut report = ClampReport {
         joints: cmd.joints.clone(),
         pos_clamped: vec![0; n],

@@ -27,12 +27,10 @@ pub mod window;
 
 pub use arch::{Arch, Init, Layout, Spec};
 pub use error::DeployError;
-pub use feedforward::{
-    commands_raw, feedforward, goal_blend_samples, ClampReport, GOAL_BLEND_DECEL_SHARE,
-    GOAL_BLEND_MAX_S, GOAL_BLEND_MIN_S,
-};
+pub use feedforward::{commands_raw, feedforward, ClampReport};
 pub use model_file::{ModelFile, RobotInfo, TrainInfo, MODEL_VERSION};
 pub use net::{Net, StepFault, Workspace};
 pub use norm::Norm;
 pub use params::{Param, Params};
+pub use record::GoalBlend;
 pub use stream::{clamp_command, fill_window, Clamped, Sample, Stepper};

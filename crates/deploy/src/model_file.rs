@@ -8,8 +8,9 @@
 //! Metadata (format version 3): the one `foresight` entry (see `record::tensors`) holds the
 //! JSON object [`Header`]: `format` = `foresight-model`, `version`, `architecture`, `kind`
 //! (`inverse`: outputs are commands; `forward`: outputs are predicted arm states), `robot`
-//! (name and per-joint limits: position (rad; `null` = unbounded), velocity (rad/s), effort
-//! (N m), acceleration (rad/s², where known)), `joints`, `dt` (s), `lookahead` (the future
+//! (name, per-joint limits: position (rad; `null` = unbounded), velocity (rad/s), effort
+//! (N m), acceleration (rad/s², where known), and `goal_blend` ([`GoalBlend`]) when it is not
+//! the default), `joints`, `dt` (s), `lookahead` (the future
 //! points k of the input window, [`crate::window`]; written only when it is not the paper's 1,
 //! and a file without it reads as k = 1), `normalisation` ([`Norm`]), `training`
 //! ([`TrainInfo`], when trained) and, for FIN-DWH, `fin` (the FIN's normalisation, training
@@ -41,7 +42,7 @@ use crate::error::DeployError;
 use crate::norm::Norm;
 use crate::params::{Param, Params};
 use crate::window::check_lookahead;
-use record::tensors;
+use record::{tensors, GoalBlend};
 use robot::JointLimit;
 use safetensors::tensor::Dtype;
 use safetensors::SafeTensors;
@@ -54,13 +55,18 @@ pub const FORMAT: &str = "foresight-model";
 pub const MODEL_VERSION: u32 = 3;
 const EXPECTED: &str = "a Foresight model (.safetensors)";
 
-/// The robot a model was trained for: its name and its joint limits, one per joint.
+/// The robot a model was trained for: its name, its joint limits (one per joint) and how
+/// its commands end.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RobotInfo {
     /// Robot name, e.g. `baxter_left`.
     pub name: String,
     /// Limits, in the model's joint order.
     pub limits: Vec<JointLimit>,
+    /// The arm's goal blend ([`GoalBlend`], from the training data); left out of the file when
+    /// it is the default, and a file without it reads as the default.
+    #[serde(default, skip_serializing_if = "GoalBlend::is_default")]
+    pub goal_blend: GoalBlend,
 }
 
 /// How a model was trained.
@@ -377,6 +383,10 @@ impl ModelFile {
                 "non-finite statistic or non-positive standard deviation".into(),
             ));
         }
+        self.robot
+            .goal_blend
+            .check()
+            .map_err(|what| param("robot.goal_blend", what))?;
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return Err(param(
                 "dt",

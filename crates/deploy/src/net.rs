@@ -26,6 +26,7 @@ use crate::model_file::ModelFile;
 use crate::norm::Norm;
 use crate::params::Params;
 use crate::window::{width, NEXT};
+use record::GoalBlend;
 
 /// Outputs computed together in registers.
 const LANES: usize = 16;
@@ -449,6 +450,7 @@ pub struct Net {
     stride: usize,
     dt: f64,
     joints: Vec<String>,
+    goal_blend: GoalBlend,
     norm: Norm,
     body: Body,
     simd: Simd,
@@ -564,6 +566,7 @@ impl Net {
             stride: width(n, m.lookahead) + 2 * n * m.fin_steps,
             dt: m.dt,
             joints: m.joints.clone(),
+            goal_blend: m.robot.goal_blend.clone(),
             norm: m.norm.clone(),
             body,
             simd: Simd::detect(),
@@ -583,6 +586,11 @@ impl Net {
     /// Sample period the model was trained at (s).
     pub fn dt(&self) -> f64 {
         self.dt
+    }
+
+    /// How feed-forward commands for the model's arm end ([`GoalBlend`], from the model file).
+    pub fn goal_blend(&self) -> &GoalBlend {
+        &self.goal_blend
     }
 
     /// Future points k in the window: the command for t + 1 needs the desired points up to

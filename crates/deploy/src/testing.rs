@@ -77,6 +77,7 @@ pub fn model_with_fin_steps(
         robot: RobotInfo {
             name: "test_arm".into(),
             limits: vec![limit; n],
+            goal_blend: Default::default(),
         },
         joints,
         dt: 0.05,

@@ -1,8 +1,14 @@
-//! The goal blend's length: half the final deceleration of the desired trajectory, within
-//! [0.25 s, 1 s]. Checked on minimum-jerk moves, whose speed peaks exactly half-way (an
-//! analytic property of the quintic), so the deceleration is half the duration.
+//! The goal blend's length: by default (Baxter's rule) half the final deceleration of the
+//! desired trajectory, within [0.25 s, 1 s]. Checked on minimum-jerk moves, whose speed peaks
+//! exactly half-way (an analytic property of the quintic), so the deceleration is half the
+//! duration; also a fixed rule (Sawyer's), the rule a model file carries into feed-forward,
+//! and out-of-range rules refused.
 
-use deploy::{goal_blend_samples, GOAL_BLEND_DECEL_SHARE, GOAL_BLEND_MAX_S, GOAL_BLEND_MIN_S};
+use deploy::{testing, Arch, DeployError, GoalBlend, ModelFile, Net};
+
+fn goal_blend_samples(desired: &traj::Trajectory) -> usize {
+    GoalBlend::default().samples(desired)
+}
 
 const DT: f64 = 0.05;
 
@@ -14,16 +20,16 @@ fn blend_s(duration: f64) -> f64 {
 
 #[test]
 fn the_blend_is_half_the_deceleration_within_its_bounds() {
-    assert_eq!((GOAL_BLEND_MIN_S, GOAL_BLEND_MAX_S), (0.25, 1.0));
-    assert_eq!(GOAL_BLEND_DECEL_SHARE, 0.5);
+    let d = GoalBlend::default();
+    assert_eq!((d.decel_share, d.min_s, d.max_s), (0.5, 0.25, 1.0));
     let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
     // 2 s: 1 s of deceleration, a 0.5 s blend.
     assert!(close(blend_s(2.0), 0.5), "{}", blend_s(2.0));
     // 1.2 s: 0.6 s of deceleration, 0.3 s.
     assert!(close(blend_s(1.2), 0.3), "{}", blend_s(1.2));
     // A short, abrupt move keeps the shortest blend; a long, slow one the longest.
-    assert!(close(blend_s(0.6), GOAL_BLEND_MIN_S), "{}", blend_s(0.6));
-    assert!(close(blend_s(6.0), GOAL_BLEND_MAX_S), "{}", blend_s(6.0));
+    assert!(close(blend_s(0.6), d.min_s), "{}", blend_s(0.6));
+    assert!(close(blend_s(6.0), d.max_s), "{}", blend_s(6.0));
 }
 
 #[test]
@@ -43,4 +49,76 @@ fn a_hold_at_the_end_counts_as_deceleration_and_tiny_inputs_get_one_sample() {
     assert_eq!(goal_blend_samples(&one), 1);
     let empty = traj::Trajectory::zeros(DT, joints, 0);
     assert_eq!(goal_blend_samples(&empty), 1);
+}
+
+#[test]
+fn a_fixed_rule_ignores_the_deceleration() {
+    let sawyer = GoalBlend {
+        decel_share: 0.0,
+        min_s: 0.25,
+        max_s: 0.25,
+    };
+    for duration in [0.6, 2.0, 6.0] {
+        let joints = vec!["a".to_string()];
+        let m = traj::min_jerk_move(joints, &[0.0], &[1.0], duration, DT).unwrap();
+        assert_eq!(sawyer.samples(&m), 5, "{duration} s");
+    }
+}
+
+#[test]
+fn the_model_files_rule_ends_its_commands_and_bad_rules_are_refused() {
+    let n = 2;
+    let m = testing::model(Arch::Fc, n, 4);
+    let joints = m.joints.clone();
+    let desired = traj::min_jerk_move(joints, &[0.1, -0.2], &[0.9, 0.4], 3.0, DT).unwrap();
+    let t_len = desired.len();
+    let k = goal_blend_samples(&desired);
+    assert_eq!(k, 15, "half of 1.5 s of deceleration");
+    // One sample of blend: the commands before the final one are left as filtered.
+    let mut short = m.clone();
+    short.robot.goal_blend = GoalBlend {
+        decel_share: 0.0,
+        min_s: DT,
+        max_s: DT,
+    };
+    let run = |m: &ModelFile| {
+        let net = Net::new(m).unwrap();
+        assert_eq!(net.goal_blend(), &m.robot.goal_blend);
+        deploy::feedforward(&net, &desired, &m.robot.limits)
+            .unwrap()
+            .0
+    };
+    let (long, one) = (run(&m), run(&short));
+    for t in 0..t_len {
+        for j in 0..n {
+            let (a, b) = (long.pos[(t, j)], one.pos[(t, j)]);
+            if t < t_len - k {
+                assert_eq!(a, b, "t {t} before both blends");
+            } else if t < t_len - 1 {
+                assert_ne!(a, b, "t {t} inside the default blend only");
+            } else {
+                assert_eq!((a, b), (desired.pos[(t, j)], desired.pos[(t, j)]));
+            }
+        }
+    }
+    // The rule travels with the file; the default is left out of it.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.safetensors");
+    short.save(&path).unwrap();
+    assert_eq!(ModelFile::load(&path).unwrap(), short);
+    let text = |m: &ModelFile| String::from_utf8_lossy(&m.to_bytes().unwrap()).to_string();
+    assert!(text(&short).contains("goal_blend"));
+    assert!(!text(&m).contains("goal_blend"));
+    for (share, lo, hi) in [(f64::NAN, 0.25, 1.0), (0.5, 1.0, 0.25), (0.5, -0.1, 1.0)] {
+        let mut bad = m.clone();
+        bad.robot.goal_blend = GoalBlend {
+            decel_share: share,
+            min_s: lo,
+            max_s: hi,
+        };
+        match bad.check() {
+            Err(DeployError::Param { name, .. }) => assert_eq!(name, "robot.goal_blend"),
+            other => panic!("{share} {lo} {hi}: {other:?}"),
+        }
+    }
 }

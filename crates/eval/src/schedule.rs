@@ -338,6 +338,7 @@ mod tests {
                 profile: "p".into(),
                 seed: 1,
                 mode: "position_w_id".into(),
+                goal_blend: Default::default(),
             },
             records: Vec::new(),
         };

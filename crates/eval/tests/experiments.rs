@@ -106,6 +106,7 @@ fn identity_fc(joints: Vec<String>, dt: f64) -> deploy::ModelFile {
         robot: deploy::RobotInfo {
             name: arm.name().into(),
             limits: arm.limits().to_vec(),
+            goal_blend: Default::default(),
         },
         joints,
         dt,
@@ -156,7 +157,7 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
         let smooth = traj::savgol(&step, 21, 2).unwrap();
         let last = cmd.len() - 1;
         // The blend's length has its own analytic test (deploy/tests/goal_blend.rs).
-        let k = deploy::goal_blend_samples(&m.traj);
+        let k = profile.goal_blend.samples(&m.traj);
         for (t, s) in smooth.iter().enumerate() {
             let w = match (t + k).checked_sub(last + 1) {
                 None => 0.0,

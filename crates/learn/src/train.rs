@@ -451,6 +451,7 @@ fn prepare_from(
         robot: RobotInfo {
             name: data.meta.robot.clone(),
             limits: data.meta.limits.clone(),
+            goal_blend: data.meta.goal_blend.clone(),
         },
         joints: data.meta.joints.clone(),
         dt: data.meta.dt,

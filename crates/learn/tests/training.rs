@@ -264,3 +264,22 @@ fn models_train_in_parallel_threads_with_the_same_result() {
     assert_eq!(fc.params, run(Arch::Fc, "s").params);
     assert_eq!(dwh.params, run(Arch::Dwh, "s").params);
 }
+
+#[test]
+fn a_model_carries_its_datasets_goal_blend() {
+    let mut ds = common::dataset(4);
+    ds.meta.goal_blend = deploy::GoalBlend {
+        decel_share: 0.0,
+        min_s: 0.25,
+        max_s: 0.25,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fc.safetensors");
+    let cfg = common::cfg(Arch::Fc, 2);
+    let m = train(Arch::Fc, &ds, &cfg, None, &out, &RunOptions::default()).unwrap();
+    assert_eq!(m.robot.goal_blend, ds.meta.goal_blend);
+    assert_eq!(
+        ModelFile::load(&out).unwrap().robot.goal_blend,
+        ds.meta.goal_blend
+    );
+}

@@ -16,6 +16,7 @@ mod atomic;
 mod error;
 mod export;
 pub mod fsd;
+pub mod goal_blend;
 pub mod import;
 mod recording;
 pub mod ros;
@@ -26,4 +27,5 @@ pub use atomic::{check_target, remove_stale_temporaries, write_atomic, write_ato
 pub use error::RecordError;
 pub use export::write_samples;
 pub use fsd::DATASET_VERSION;
+pub use goal_blend::GoalBlend;
 pub use recording::{Dataset, DatasetMeta, Recording};

@@ -1,5 +1,6 @@
 //! What one executed trajectory leaves behind, and the dataset of many.
 
+use crate::goal_blend::GoalBlend;
 use robot::JointLimit;
 use serde::{Deserialize, Serialize};
 use traj::Trajectory;
@@ -45,6 +46,10 @@ pub struct DatasetMeta {
     pub seed: u64,
     /// Inner controller mode the data was recorded with, e.g. `position_w_id`.
     pub mode: String,
+    /// How feed-forward commands for this arm end ([`GoalBlend`], from the plant profile;
+    /// robot logs get the default). Left out of the file when it is the default.
+    #[serde(default, skip_serializing_if = "GoalBlend::is_default")]
+    pub goal_blend: GoalBlend,
 }
 
 /// Many recordings from one robot, one profile and one seed.

@@ -55,6 +55,7 @@ fn dataset() -> Dataset {
             profile: "test".into(),
             seed: 9,
             mode: "position_w_id".into(),
+            goal_blend: Default::default(),
         },
         records,
     }

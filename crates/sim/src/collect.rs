@@ -197,6 +197,7 @@ fn dataset_with(
             profile: profile.name.clone(),
             seed,
             mode: mode.name().to_string(),
+            goal_blend: profile.goal_blend.clone(),
         },
         records,
     };

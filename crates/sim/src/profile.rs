@@ -15,6 +15,7 @@
 
 use crate::error::SimError;
 use crate::settle::SettleCriterion;
+use record::GoalBlend;
 use robot::Model;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -88,6 +89,10 @@ pub struct Profile {
     pub payload: PayloadShape,
     /// When the arm counts as settled after the desired end.
     pub settle: SettleCriterion,
+    /// How feed-forward commands for this arm end (`[goal_blend]`; absent: Baxter's rule),
+    /// copied into every dataset collected with the profile and so into its models.
+    #[serde(default, skip_serializing_if = "GoalBlend::is_default")]
+    pub goal_blend: GoalBlend,
     /// Divergence guard of the integrator.
     pub guard: Guard,
 }
@@ -425,6 +430,14 @@ impl Profile {
             ("settle.dwell_s", self.settle.dwell_s, false, 10.0),
             ("settle.timeout_s", self.settle.timeout_s, true, 60.0),
             ("guard.max_speed", self.guard.max_speed, true, 1e4),
+            (
+                "goal_blend.decel_share",
+                self.goal_blend.decel_share,
+                false,
+                10.0,
+            ),
+            ("goal_blend.min_s", self.goal_blend.min_s, false, 60.0),
+            ("goal_blend.max_s", self.goal_blend.max_s, false, 60.0),
         ];
         for (field, v, strictly_positive, max) in scalars {
             if !v.is_finite() {
@@ -436,6 +449,13 @@ impl Profile {
             if v > max {
                 return Err(bad(field, v, "is beyond the physical range of this field"));
             }
+        }
+        if self.goal_blend.min_s > self.goal_blend.max_s {
+            return Err(bad(
+                "goal_blend.min_s",
+                self.goal_blend.min_s,
+                "must be at most goal_blend.max_s",
+            ));
         }
         if !self.gravity_spring.phase.is_finite() {
             return Err(bad(

@@ -45,3 +45,25 @@ fn default_mix_is_the_functional_dataset_and_mixes_are_thread_independent() {
     }
     assert_ne!(one.to_bytes().unwrap(), plain.to_bytes().unwrap());
 }
+
+#[test]
+fn a_dataset_carries_its_profiles_goal_blend() {
+    let sawyer = Profile::sawyer();
+    assert_eq!(
+        (sawyer.goal_blend.decel_share, sawyer.goal_blend.min_s),
+        (0.0, 0.25)
+    );
+    let data = sim::dataset(&sawyer, 0.1, 3, Mode::PositionWId, 0.0, |_, _| {}).unwrap();
+    assert_eq!(data.meta.goal_blend, sawyer.goal_blend);
+    let baxter = Profile::baxter();
+    assert!(baxter.goal_blend.is_default());
+    // A profile whose blend is out of range is refused, naming the field.
+    let text = format!(
+        "{}\n[goal_blend]\ndecel_share = 0.5\nmin_s = 2.0\nmax_s = 1.0\n",
+        include_str!("../profiles/baxter.toml")
+    );
+    let err = Profile::from_toml_str(&text, "test.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("goal_blend.min_s"), "{err}");
+}

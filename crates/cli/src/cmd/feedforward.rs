@@ -3,8 +3,8 @@
 //! The CSV format is `traj::csv` (both directions; the input's time base is kept). In the
 //! output, `_pos`/`_vel` are the commands θf, θ̇f and `_acc` is the desired θ̈d (clamped to
 //! the acceleration limit where one is known). Commands are smoothed (Savitzky–Golay, window
-//! 21, order 2), blended onto the goal over half the final deceleration, and checked against the joint
-//! limits recorded in the model file (or `--urdf`'s). An output in which more than
+//! 21, order 2), blended onto the goal over the model's goal blend (the arm's, from its
+//! profile), and checked against the joint limits recorded in the model file (or `--urdf`'s). An output in which more than
 //! `--max-clamp` of the values had to be clamped is refused unless `--allow-clamp` is given.
 //! `--raw` skips the filter, the goal blend and the limit check, and says so.
 

@@ -144,6 +144,7 @@ pub fn run(args: &Args) -> Result<(), ImportCmdError> {
         max_gap_s: args.max_gap,
         settle,
         mode: mode.name().to_string(),
+        goal_blend: profile.goal_blend.clone(),
     };
     let start = Instant::now();
     let (data, report) = import::import(&args.log, &arm, &options)?;

@@ -44,6 +44,7 @@ pub fn model(arch: Arch, limits: &[JointLimit], weight: f32, rng: &mut Rng) -> M
         robot: RobotInfo {
             name: "fuzz_arm".into(),
             limits: limits.to_vec(),
+            goal_blend: Default::default(),
         },
         joints: (0..n).map(|j| format!("j{j}")).collect(),
         dt: 0.05,

@@ -87,7 +87,7 @@ pub fn learn(
     let (t_len, n) = (desired.len(), desired.dof());
     let largest_odd = if t_len % 2 == 1 { t_len } else { t_len - 1 };
     let sg = SavGol::new(opts.filter_window.min(largest_odd).max(3), 2)?;
-    let blend = deploy::goal_blend_samples(desired);
+    let blend = sim.profile().goal_blend.samples(desired);
     let mut command = desired.clone();
     let mut best = (f64::INFINITY, command.clone());
     let mut history = Vec::with_capacity(opts.iterations);

@@ -106,6 +106,7 @@ fn dataset_with(records: usize, len: impl Fn(usize) -> usize) -> Dataset {
             profile: "linear-lag".into(),
             seed: 0,
             mode: "position".into(),
+            goal_blend: Default::default(),
         },
         records: recs,
     }
@@ -127,6 +128,7 @@ pub fn robot() -> deploy::RobotInfo {
     deploy::RobotInfo {
         name: "synthetic".into(),
         limits: vec![limit(); joints().len()],
+        goal_blend: Default::default(),
     }
 }
 

@@ -63,6 +63,7 @@ use std::path::Path;
 
 use robot::JointLimit;
 
+use crate::goal_blend::GoalBlend;
 use crate::recording::{Dataset, DatasetMeta};
 use crate::DATASET_VERSION;
 
@@ -109,6 +110,8 @@ pub struct ImportOptions {
     pub settle: SettleCriterion,
     /// Inner controller mode the log was recorded in, stored in the dataset.
     pub mode: String,
+    /// The arm's goal blend, stored in the dataset (default: Baxter's rule).
+    pub goal_blend: GoalBlend,
 }
 
 impl Default for ImportOptions {
@@ -122,6 +125,7 @@ impl Default for ImportOptions {
             max_gap_s: 0.1,
             settle: SettleCriterion::default(),
             mode: "position_w_id".into(),
+            goal_blend: GoalBlend::default(),
         }
     }
 }
@@ -184,6 +188,7 @@ pub fn import(
             profile: "real".into(),
             seed: 0,
             mode: options.mode.clone(),
+            goal_blend: options.goal_blend.clone(),
         },
         records,
     };

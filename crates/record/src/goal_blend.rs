@@ -1,0 +1,81 @@
+//! How learned commands end: the goal blend, a fact of the arm carried from its profile into
+//! every dataset and model trained on it, so feed-forward and the ILC use the arm's rule.
+//!
+//! Over the last samples of a trajectory, feed-forward blends the learned commands back onto
+//! the desired trajectory, so the final command is the goal and the inner controller's
+//! integral can settle the arm exactly there (`deploy::feedforward`). How long that blend
+//! should be depends on the arm: it spans `decel_share` of the desired trajectory's final
+//! deceleration (from the last peak of the desired speed ‖θ̇d‖ over all joints to the end),
+//! clamped into [`min_s`, `max_s`]. On Baxter half the deceleration within [0.25, 1] s settled
+//! the arm sooner on every kind of motion than a fixed 0.25 s and tracked as well; on Sawyer,
+//! whose plant lags more, the fixed 0.25 s is better (BENCHMARKS.md).
+//!
+//! [`min_s`]: GoalBlend::min_s
+//! [`max_s`]: GoalBlend::max_s
+
+use serde::{Deserialize, Serialize};
+use traj::Trajectory;
+
+/// The goal blend's length rule. Default: Baxter's (half the final deceleration, 0.25–1 s).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GoalBlend {
+    /// Share of the final deceleration the blend spans (0 = always `min_s`).
+    pub decel_share: f64,
+    /// Shortest blend (s).
+    pub min_s: f64,
+    /// Longest blend (s).
+    pub max_s: f64,
+}
+
+impl Default for GoalBlend {
+    fn default() -> Self {
+        Self {
+            decel_share: 0.5,
+            min_s: 0.25,
+            max_s: 1.0,
+        }
+    }
+}
+
+impl GoalBlend {
+    /// True for the default rule (files leave it out then, so they read and write as before).
+    pub fn is_default(&self) -> bool {
+        *self == GoalBlend::default()
+    }
+
+    /// Checks the values: a finite share in [0, 10] and 0 ≤ min_s ≤ max_s ≤ 60 s; the message
+    /// names the field and the value.
+    pub fn check(&self) -> Result<(), String> {
+        let ok = |v: f64, hi: f64| v.is_finite() && (0.0..=hi).contains(&v);
+        if !ok(self.decel_share, 10.0) {
+            return Err(format!(
+                "goal_blend.decel_share {} must be in [0, 10]",
+                self.decel_share
+            ));
+        }
+        if !(ok(self.min_s, 60.0) && ok(self.max_s, 60.0) && self.min_s <= self.max_s) {
+            return Err(format!(
+                "goal_blend.min_s {} s and max_s {} s must satisfy 0 <= min_s <= max_s <= 60",
+                self.min_s, self.max_s
+            ));
+        }
+        Ok(())
+    }
+
+    /// Samples of the blend for `desired` (at least one, at most its length).
+    pub fn samples(&self, desired: &Trajectory) -> usize {
+        let t_len = desired.len();
+        if t_len == 0 {
+            return 1;
+        }
+        let speed = |t: usize| desired.vel.row(t).norm();
+        let mut peak = t_len - 1;
+        while peak > 0 && speed(peak - 1) >= speed(peak) {
+            peak -= 1;
+        }
+        let decel_s = (t_len - 1 - peak) as f64 * desired.dt;
+        let blend_s = (self.decel_share * decel_s).clamp(self.min_s, self.max_s);
+        ((blend_s / desired.dt).round() as usize).clamp(1, t_len)
+    }
+}
