@@ -57,6 +57,12 @@ fn a_dataset_carries_its_profiles_goal_blend() {
     assert_eq!(data.meta.goal_blend, sawyer.goal_blend);
     let baxter = Profile::baxter();
     assert!(baxter.goal_blend.is_default());
+    // Baxter's rule is the default and is left out of the file, so its datasets read and
+    // write as before; Sawyer's is written.
+    let text = |d: &record::Dataset| String::from_utf8_lossy(&d.to_bytes().unwrap()).to_string();
+    let plain = sim::dataset(&baxter, 0.1, 3, Mode::PositionWId, 0.0, |_, _| {}).unwrap();
+    assert!(!text(&plain).contains("goal_blend"));
+    assert!(text(&data).contains("goal_blend"));
     // A profile whose blend is out of range is refused, naming the field.
     let text = format!(
         "{}\n[goal_blend]\ndecel_share = 0.5\nmin_s = 2.0\nmax_s = 1.0\n",
