@@ -109,6 +109,14 @@ impl Layout {
     }
 }
 
+/// Number of parameters in `specs` (the product of each shape, summed).
+pub fn count(specs: &[Spec]) -> usize {
+    specs
+        .iter()
+        .map(|s| s.shape.iter().product::<usize>())
+        .sum()
+}
+
 /// Tensor prefix of DWH branch `k` (1 or 2).
 pub fn branch(k: usize) -> String {
     format!("branch{k}")
@@ -273,10 +281,7 @@ impl Arch {
     /// Number of trainable parameters for `n` joints and `lookahead` future points (FIN-DWH:
     /// one FIN prediction, without its frozen FIN).
     pub fn params_for(self, n: usize, lookahead: usize) -> usize {
-        self.specs(n, lookahead)
-            .iter()
-            .map(|s| s.shape.iter().product::<usize>())
-            .sum()
+        count(&self.specs(n, lookahead))
     }
 
     /// The paper's learning rate.

@@ -386,7 +386,7 @@ impl ModelFile {
         self.robot
             .goal_blend
             .check()
-            .map_err(|what| param("robot.goal_blend", what))?;
+            .map_err(|e| param("robot.goal_blend", e.to_string()))?;
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return Err(param(
                 "dt",
@@ -440,19 +440,21 @@ impl ModelFile {
         self.fin.as_deref().map_or(Ok(()), ModelFile::check)
     }
 
-    /// FIN-DWH: (scale, shift) taking this model's standardised window to the inputs of its
-    /// FIN's [`ModelFile::fin_steps`] runs, `x̂[3Nj + c]·scale + shift` for value c of run j,
-    /// the runs one after the other (module docs). `None` for the other architectures.
-    pub fn fin_input_map(&self) -> Option<(Vec<f64>, Vec<f64>)> {
-        let f = self.fin.as_deref()?;
+    /// FIN-DWH: the inputs of its FIN's [`ModelFile::fin_steps`] runs, in order, each as
+    /// (first value of the standardised window x̂ it reads, 3Nj for run j; scale; shift), the
+    /// run reading `x̂[from + c]·scale[c] + shift[c]` for the FIN's value c (module docs). Empty
+    /// for the other architectures.
+    pub fn fin_runs(&self) -> Vec<(usize, Vec<f64>, Vec<f64>)> {
+        let Some(f) = self.fin.as_deref() else {
+            return Vec::new();
+        };
         let point = crate::window::width(self.joints.len(), 0);
-        let (mut scale, mut shift) = (Vec::new(), Vec::new());
-        for j in 0..self.fin_steps {
-            let (a, b) = self.norm.input_map_into(&f.norm, point * j);
-            scale.extend(a);
-            shift.extend(b);
-        }
-        Some((scale, shift))
+        (0..self.fin_steps)
+            .map(|j| {
+                let (scale, shift) = self.norm.input_map_into(&f.norm, point * j);
+                (point * j, scale, shift)
+            })
+            .collect()
     }
 
     /// The layer table of this model ([`Arch::layout_steps`] for its joints, lookahead and FIN

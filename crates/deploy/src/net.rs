@@ -432,10 +432,9 @@ struct Fin {
     mlp: Mlp,
     /// Values in the FIN's own window (W_f).
     width: usize,
-    /// (scale, shift) from this model's standardised window to the FIN's inputs, W_f values
-    /// per run, the runs one after the other ([`ModelFile::fin_input_map`]).
-    scale: Vec<f32>,
-    shift: Vec<f32>,
+    /// Per run: the first window value it reads, and (scale, shift) from there into the FIN's
+    /// standardised input, W_f values each ([`ModelFile::fin_runs`]).
+    runs: Vec<(usize, Vec<f32>, Vec<f32>)>,
 }
 
 /// A model ready for inference.
@@ -544,14 +543,18 @@ impl Net {
                 }
             }
             Layout::Dwh { inputs, f } => {
-                let fin = match (m.fin.as_deref(), m.fin_input_map()) {
-                    (Some(fm), Some((scale, shift))) => Some(Fin {
+                let f32s = |v: Vec<f64>| v.into_iter().map(|v| v as f32).collect();
+                let fin = match m.fin.as_deref() {
+                    Some(fm) => Some(Fin {
                         mlp: mlp(&fm.params, &fm.layout())?.remove(0),
                         width: width(n, fm.lookahead),
-                        scale: scale.iter().map(|&v| v as f32).collect(),
-                        shift: shift.iter().map(|&v| v as f32).collect(),
+                        runs: m
+                            .fin_runs()
+                            .into_iter()
+                            .map(|(from, scale, shift)| (from, f32s(scale), f32s(shift)))
+                            .collect(),
                     }),
-                    _ => None,
+                    None => None,
                 };
                 Body::Dwh {
                     fin,
@@ -796,9 +799,8 @@ impl Net {
                     let fi = f.width;
                     // Run j reads the window from its point j on and writes its prediction
                     // after the window and the runs before it.
-                    let runs = f.scale.chunks_exact(fi).zip(f.shift.chunks_exact(fi));
-                    for (j, (scale, shift)) in runs.enumerate() {
-                        let from = 3 * n * j;
+                    for (j, (from, scale, shift)) in f.runs.iter().enumerate() {
+                        let from = *from;
                         for (xf, x) in ws
                             .xf
                             .chunks_exact_mut(fi)

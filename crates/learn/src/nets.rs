@@ -114,9 +114,8 @@ enum Body {
     Dwh(Dwh),
     FinDwh {
         fin: Mlp,
-        /// One per FIN run j (`ModelFile::fin_steps`): the first value of x it reads (3Nj)
-        /// and the map x·scale + shift of the FIN's window width from there into FIN's
-        /// standardised input.
+        /// One per FIN run (`ModelFile::fin_runs`): the first value of x it reads and the map
+        /// x·scale + shift of the FIN's window width from there into FIN's standardised input.
         runs: Vec<(usize, Tensor, Tensor)>,
         dwh: Dwh,
     },
@@ -191,7 +190,6 @@ impl Graph {
     /// The graph of `model` in `dtype`. Its own tensors become trainable variables; the FIN
     /// inside a FIN-DWH does too only when `train_fin` (the unfrozen ablation).
     pub fn new(model: &ModelFile, dtype: DType, train_fin: bool) -> Result<Graph, LearnError> {
-        let n = model.joints.len();
         model.params.check(&model.specs())?;
         let mut vars = Vec::new();
         let mut b = Builder {
@@ -227,16 +225,14 @@ impl Graph {
                 };
                 let (prefix, widths) = fin_layout.mlps().swap_remove(0);
                 let fin_mlp = fb.mlp(&prefix, widths)?;
-                let (scale, shift) = model.fin_input_map().unwrap_or_default();
-                let wf = deploy::window::width(n, fin.lookahead);
-                let tensor = |v: &[f64]| -> CResult<Tensor> {
-                    Tensor::from_slice(v, wf, &Device::Cpu)?.to_dtype(dtype)
+                let tensor = |v: Vec<f64>| -> CResult<Tensor> {
+                    let len = v.len();
+                    Tensor::from_vec(v, len, &Device::Cpu)?.to_dtype(dtype)
                 };
-                let runs = scale
-                    .chunks_exact(wf)
-                    .zip(shift.chunks_exact(wf))
-                    .enumerate()
-                    .map(|(j, (a, b))| Ok((3 * n * j, tensor(a)?, tensor(b)?)))
+                let runs = model
+                    .fin_runs()
+                    .into_iter()
+                    .map(|(from, a, b)| Ok((from, tensor(a)?, tensor(b)?)))
                     .collect::<CResult<_>>()?;
                 Body::FinDwh {
                     fin: fin_mlp,

@@ -83,6 +83,9 @@ impl Dataset {
                 format!("{} s is not a positive period", meta.dt),
             ));
         }
+        meta.goal_blend
+            .check()
+            .map_err(|e| content(0, format!("meta.{}", e.field), e.to_string()))?;
         let n = meta.joints.len();
         if let Some((k, j)) = meta
             .joints

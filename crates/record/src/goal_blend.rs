@@ -16,6 +16,18 @@
 use serde::{Deserialize, Serialize};
 use traj::Trajectory;
 
+/// A [`GoalBlend`] value out of range: the field, its value and why.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{field} = {value}: {reason}")]
+pub struct BadGoalBlend {
+    /// Dotted field name, e.g. `goal_blend.min_s`.
+    pub field: &'static str,
+    /// The value given.
+    pub value: f64,
+    /// What it must be.
+    pub reason: &'static str,
+}
+
 /// The goal blend's length rule. Default: Baxter's (half the final deceleration, 0.25–1 s).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -44,21 +56,36 @@ impl GoalBlend {
         *self == GoalBlend::default()
     }
 
-    /// Checks the values: a finite share in [0, 10] and 0 ≤ min_s ≤ max_s ≤ 60 s; the message
-    /// names the field and the value.
-    pub fn check(&self) -> Result<(), String> {
-        let ok = |v: f64, hi: f64| v.is_finite() && (0.0..=hi).contains(&v);
-        if !ok(self.decel_share, 10.0) {
-            return Err(format!(
-                "goal_blend.decel_share {} must be in [0, 10]",
-                self.decel_share
-            ));
+    /// Checks the values: a finite share in [0, 10] and 0 ≤ min_s ≤ max_s ≤ 60 s. The one
+    /// check of the rule, for profiles, datasets and model files alike.
+    pub fn check(&self) -> Result<(), BadGoalBlend> {
+        let bad = |field, value, reason| {
+            Err(BadGoalBlend {
+                field,
+                value,
+                reason,
+            })
+        };
+        for (field, value, hi, reason) in [
+            (
+                "goal_blend.decel_share",
+                self.decel_share,
+                10.0,
+                "must be in [0, 10]",
+            ),
+            ("goal_blend.min_s", self.min_s, 60.0, "must be in [0, 60] s"),
+            ("goal_blend.max_s", self.max_s, 60.0, "must be in [0, 60] s"),
+        ] {
+            if !(value.is_finite() && (0.0..=hi).contains(&value)) {
+                return bad(field, value, reason);
+            }
         }
-        if !(ok(self.min_s, 60.0) && ok(self.max_s, 60.0) && self.min_s <= self.max_s) {
-            return Err(format!(
-                "goal_blend.min_s {} s and max_s {} s must satisfy 0 <= min_s <= max_s <= 60",
-                self.min_s, self.max_s
-            ));
+        if self.min_s > self.max_s {
+            return bad(
+                "goal_blend.min_s",
+                self.min_s,
+                "must be at most goal_blend.max_s",
+            );
         }
         Ok(())
     }

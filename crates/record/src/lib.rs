@@ -27,5 +27,5 @@ pub use atomic::{check_target, remove_stale_temporaries, write_atomic, write_ato
 pub use error::RecordError;
 pub use export::write_samples;
 pub use fsd::DATASET_VERSION;
-pub use goal_blend::GoalBlend;
+pub use goal_blend::{BadGoalBlend, GoalBlend};
 pub use recording::{Dataset, DatasetMeta, Recording};

@@ -167,6 +167,13 @@ fn documented_rules_are_checked_on_load() {
     let mut c = d.clone();
     c.records[2].command = c.records[1].command.clone();
     assert!(c.validate().is_err(), "T_c != T_d accepted");
+    // A goal blend out of range is named by its field.
+    let mut g = d.clone();
+    g.meta.goal_blend.min_s = 2.0;
+    match g.validate() {
+        Err(RecordError::Content { field, .. }) => assert_eq!(field, "meta.goal_blend.min_s"),
+        other => panic!("min_s > max_s accepted: {other:?}"),
+    }
 }
 
 #[test]

@@ -430,14 +430,6 @@ impl Profile {
             ("settle.dwell_s", self.settle.dwell_s, false, 10.0),
             ("settle.timeout_s", self.settle.timeout_s, true, 60.0),
             ("guard.max_speed", self.guard.max_speed, true, 1e4),
-            (
-                "goal_blend.decel_share",
-                self.goal_blend.decel_share,
-                false,
-                10.0,
-            ),
-            ("goal_blend.min_s", self.goal_blend.min_s, false, 60.0),
-            ("goal_blend.max_s", self.goal_blend.max_s, false, 60.0),
         ];
         for (field, v, strictly_positive, max) in scalars {
             if !v.is_finite() {
@@ -450,13 +442,9 @@ impl Profile {
                 return Err(bad(field, v, "is beyond the physical range of this field"));
             }
         }
-        if self.goal_blend.min_s > self.goal_blend.max_s {
-            return Err(bad(
-                "goal_blend.min_s",
-                self.goal_blend.min_s,
-                "must be at most goal_blend.max_s",
-            ));
-        }
+        self.goal_blend
+            .check()
+            .map_err(|e| bad(e.field, e.value, e.reason))?;
         if !self.gravity_spring.phase.is_finite() {
             return Err(bad(
                 "gravity_spring.phase",

@@ -199,11 +199,7 @@ pub fn lookahead_study(
                 lookahead: job.k,
                 method: job.method.key().to_string(),
                 fin_steps: job.fin_steps,
-                params: model
-                    .specs()
-                    .iter()
-                    .map(|s| s.shape.iter().product::<usize>())
-                    .sum(),
+                params: deploy::arch::count(&model.specs()),
                 summary: run.summary(&key, Some(baseline))?,
             })
         })
