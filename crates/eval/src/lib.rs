@@ -36,9 +36,9 @@ pub use experiments::{
 pub use geometry::OrientedBox;
 pub use report::{write_report, REPORT_MD, RESULTS_JSON};
 pub use results::{
-    AdaptationRow, AdaptationSummary, Improvement, KindRow, KindsSummary, LookaheadRow,
-    MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results, RunInfo, SeedSpread,
-    SpeedRow,
+    AdaptationLimits, AdaptationRow, AdaptationSummary, Improvement, KindRow, KindsSummary,
+    LookaheadRow, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results, RunInfo,
+    SeedSpread, SpeedRow,
 };
 pub use schedule::{train_all, Job, Learned, Trained};
 pub use simulate::{simulate, Metrics, Simulated};

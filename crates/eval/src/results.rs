@@ -222,6 +222,24 @@ pub struct AdaptationSummary {
     pub unadapted_no_payload: Stat,
     /// One row per amount of logs, in the order asked for.
     pub rows: Vec<AdaptationRow>,
+    /// The limits on the same motions: the ILC oracle with the payload and without it, and
+    /// the baseline without it (absent in files written before they were measured).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<AdaptationLimits>,
+}
+
+/// What bounds the adaptation study: the ILC oracle ([`crate::experiments::ilc`]) on the
+/// study's motions with the payload and without it, and the baseline without it, so each
+/// fine-tune's share of the baseline → ILC gap can be set beside the no-payload model's.
+/// Joint position error per point (rad, summed over joints).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AdaptationLimits {
+    /// The ILC oracle carrying the payload.
+    pub ilc_payload: Stat,
+    /// The ILC oracle without it.
+    pub ilc_no_payload: Stat,
+    /// The baseline without the payload.
+    pub baseline_no_payload: Stat,
 }
 
 /// How the numbers were produced, so a reader can rerun them.
@@ -468,6 +486,12 @@ impl Finite for AdaptationRow {
     }
 }
 
+impl Finite for AdaptationLimits {
+    fn check(&self, path: &str) -> Result<(), EvalError> {
+        check_fields!(self, path, ilc_payload, ilc_no_payload, baseline_no_payload)
+    }
+}
+
 impl Finite for AdaptationSummary {
     fn check(&self, path: &str) -> Result<(), EvalError> {
         check_fields!(
@@ -476,7 +500,8 @@ impl Finite for AdaptationSummary {
             payload_kg,
             baseline_payload,
             unadapted_payload,
-            unadapted_no_payload
+            unadapted_no_payload,
+            limits
         )?;
         for (i, r) in self.rows.iter().enumerate() {
             r.check(&format!("{path}.rows[{i}]"))?;

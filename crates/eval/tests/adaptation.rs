@@ -1,7 +1,8 @@
 //! The payload-adaptation study at tiny scale (a minute of logs, a few epochs): its baseline
 //! and unadapted numbers are the payload table's on the same motions, its logs are the
 //! training generator's, and the fine-tuned file starts from the base, keeps its FIN and
-//! improves on the payload logs.
+//! improves on the payload logs; its limits are the ILC oracle's on the same motions and
+//! plants, rebuilt here from `ilc::learn` and the simulator.
 
 mod common;
 
@@ -67,6 +68,44 @@ fn a_minute_of_payload_logs_fine_tunes_fin_dwh_and_is_scored_like_the_payload_ta
     assert_eq!(a.unadapted_payload, table[1].pos);
     assert_eq!(a.unadapted_no_payload, table[3].pos);
     assert_eq!((a.n, a.payload_kg, a.data_seed), (3, 1.1, plan.data_seed));
+    let limits = a.limits.expect("the study measures its limits");
+    assert_eq!(limits.baseline_no_payload, table[2].pos);
+    for (kg, ilc, baseline) in [
+        (1.1, limits.ilc_payload, a.baseline_payload),
+        (0.0, limits.ilc_no_payload, limits.baseline_no_payload),
+    ] {
+        let plant = sim::Simulator::new(&profile, kg).unwrap();
+        let arm = plant.arm().clone();
+        let mut data = robot::Data::new(&arm);
+        let errors: Vec<f64> = motions
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                let seed = sim::job_seed(SEED, i);
+                let opts = eval::experiments::ilc::IlcOptions::default();
+                let learned = eval::experiments::ilc::learn(&plant, &m.traj, m.speed, seed, &opts);
+                let run = plant.run(
+                    Mode::PositionWId,
+                    &m.traj,
+                    &learned.unwrap().command,
+                    m.speed,
+                    seed,
+                    sim::ExecuteOptions::default(),
+                );
+                eval::metrics::recording(&arm, &mut data, &run.unwrap().recording).unwrap()[0]
+            })
+            .collect();
+        let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+        assert!(
+            (ilc.mean - mean).abs() < 1e-12,
+            "{kg} kg: {} vs {mean}",
+            ilc.mean
+        );
+        assert!(
+            ilc.mean < 0.5 * baseline.mean,
+            "{kg} kg: ILC {ilc:?} vs {baseline:?}"
+        );
+    }
 
     // The logs are the training generator's minute for the plan's seed.
     let model = profile.model().unwrap();

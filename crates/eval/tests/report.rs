@@ -594,7 +594,10 @@ fn method_summary_with_improvement(f: f64) -> MethodSummary {
 }
 
 /// An adaptation study whose no-payload reference is 0.030 rad: 1 minute of logs leaves the
-/// payload error 50 % above it, 5 minutes 18 % above (inside the 20 %).
+/// payload error 50 % above it, 5 minutes 18 % above (inside the 20 %). With the
+/// payload the baseline → ILC gap is 0.09 − 0.02 = 0.07 rad, so the unadapted model closes
+/// 43 % of it, 1 minute 64 % and 5 minutes 78 %; without it the gap is 0.08 − 0.01 and the
+/// unadapted model closes 71 %.
 fn adaptation() -> AdaptationSummary {
     let row = |minutes: f64, trajectories, payload: f64, no_payload: f64| AdaptationRow {
         minutes,
@@ -612,6 +615,11 @@ fn adaptation() -> AdaptationSummary {
         unadapted_payload: st(0.06, 0.004),
         unadapted_no_payload: st(0.03, 0.001),
         rows: vec![row(1.0, 18, 0.045, 0.0297), row(5.0, 90, 0.0354, 0.0306)],
+        limits: Some(eval::AdaptationLimits {
+            ilc_payload: st(0.02, 0.001),
+            ilc_no_payload: st(0.01, 0.001),
+            baseline_no_payload: st(0.08, 0.005),
+        }),
     }
 }
 
@@ -629,9 +637,11 @@ fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_loa
     let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
     assert!(md.contains("### Payload adaptation: FIN-DWH fine-tuned on 1.1 kg logs"));
     for row in [
-        "| 0 (unadapted) | — | — | 0.0600±0.0040 | 100% above | 0.0300±0.0010 | — |",
-        "| 1 | 18 | 40 (31) | 0.0450±0.0020 | 50% above | 0.0297±0.0010 | 1% below |",
-        "| 5 | 90 | 40 (31) | 0.0354±0.0020 | 18% above | 0.0306±0.0010 | 2% above |",
+        "| 0 (unadapted) | — | — | 0.0600±0.0040 | 43% | 100% above | 0.0300±0.0010 | — |",
+        "| 1 | 18 | 40 (31) | 0.0450±0.0020 | 64% | 50% above | 0.0297±0.0010 | 1% below |",
+        "| 5 | 90 | 40 (31) | 0.0354±0.0020 | 78% | 18% above | 0.0306±0.0010 | 2% above |",
+        "| ILC (oracle, not deployable) | — | — | 0.0200±0.0010 | 100% | 33% below | 0.0100±0.0010 | 67% below |",
+        "the unadapted FIN-DWH closes 71% of its baseline → ILC gap",
     ] {
         assert!(md.contains(row), "REPORT.md lacks {row}:\n{md}");
     }
@@ -645,10 +655,19 @@ fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_loa
 
     let mut a = adaptation();
     a.rows[1].payload.mean = 0.0361; // 20.3 % above
+    a.limits = None; // a study from before the limits were measured
     results.adaptation = Some(a);
     write_report(dir.path(), &results, None).unwrap();
     let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
     assert!(md.contains("**not met** (20% above it)"), "{md}");
+    assert!(
+        md.contains("| 5 | 90 | 40 (31) | 0.0361±0.0020 | — | 20% above |"),
+        "{md}"
+    );
+    assert!(!md.contains("ILC (oracle, not deployable) | — | —"), "{md}");
+    let json = serde_json::to_string(&results).unwrap();
+    assert!(!json.contains("limits"), "left out when not measured");
+    assert_eq!(serde_json::from_str::<Results>(&json).unwrap(), results);
 
     let mut nan = adaptation();
     nan.rows[1].no_payload.ci95 = f64::NAN;
@@ -656,6 +675,14 @@ fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_loa
     let e = write_report(&dir.path().join("nan"), &results, None).unwrap_err();
     assert!(
         matches!(&e, EvalError::NonFinite { field, .. } if field == "adaptation.rows[1].no_payload.ci95"),
+        "{e}"
+    );
+    let mut nan = adaptation();
+    nan.limits.as_mut().unwrap().ilc_payload.mean = f64::INFINITY;
+    results.adaptation = Some(nan);
+    let e = write_report(&dir.path().join("inf"), &results, None).unwrap_err();
+    assert!(
+        matches!(&e, EvalError::NonFinite { field, .. } if field == "adaptation.limits.ilc_payload.mean"),
         "{e}"
     );
 }

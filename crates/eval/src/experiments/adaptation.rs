@@ -8,12 +8,15 @@
 //! The logs for each N are collected afresh; since motion `i` and its noise depend only on
 //! (seed, `i`), a shorter log is the start of a longer one, as on an arm that keeps logging.
 //! Evaluation motion `i` gets the noise seed `sim::job_seed(seed, i)` in every run, as in the
-//! payload table, so all numbers are paired.
+//! payload table, so all numbers are paired. The ILC oracle runs on the same motions with the
+//! payload and without it, so each fine-tune's share of the baseline → ILC gap can be set
+//! beside the no-payload model's: it is the limit of what adaptation could regain.
 
 use super::execute::{baseline_and_fin_dwh, evaluate, Control, Evaluated};
+use super::ilc::IlcOptions;
 use super::main_table::simulator;
 use super::setup::Setup;
-use crate::results::{AdaptationRow, AdaptationSummary};
+use crate::results::{AdaptationLimits, AdaptationRow, AdaptationSummary};
 use crate::stat::Stat;
 use crate::EvalError;
 use deploy::{Arch, ModelFile};
@@ -96,16 +99,57 @@ fn fin_dwh_pos(
     stage: &str,
     motions: &[Sample],
 ) -> Result<Stat, EvalError> {
-    let run = evaluate(
+    run_pos(
         setup,
         sim,
         Control::Learned(model),
         ("fin_dwh", stage),
         motions,
-        0,
-        false,
-    )?;
+    )
+}
+
+/// The position error of `control` on `motions` on the plant `sim`, `key` naming it.
+fn run_pos(
+    setup: &Setup,
+    sim: &Simulator,
+    control: Control,
+    (key, stage): (&str, &str),
+    motions: &[Sample],
+) -> Result<Stat, EvalError> {
+    let run = evaluate(setup, sim, control, (key, stage), motions, 0, false)?;
     pos(&run, stage)
+}
+
+/// The ILC oracle with and without the payload, and the baseline without it.
+fn limits(
+    setup: &Setup,
+    (loaded, free): (&Simulator, &Simulator),
+    motions: &[Sample],
+) -> Result<AdaptationLimits, EvalError> {
+    let ilc = IlcOptions::default();
+    Ok(AdaptationLimits {
+        ilc_payload: run_pos(
+            setup,
+            loaded,
+            Control::Ilc(&ilc),
+            ("ilc", "adaptation, payload: ilc"),
+            motions,
+        )?,
+        ilc_no_payload: run_pos(
+            setup,
+            free,
+            Control::Ilc(&ilc),
+            ("ilc", "adaptation, no payload: ilc"),
+            motions,
+        )?,
+        baseline_no_payload: run_pos(
+            setup,
+            free,
+            Control::Baseline,
+            ("baseline", "adaptation, no payload: baseline"),
+            motions,
+        )?,
+    })
 }
 
 /// Runs `plan` from `base`, a FIN-DWH trained without payload, writing each fine-tuned model
@@ -132,6 +176,7 @@ pub fn adaptation(
         baseline_and_fin_dwh(setup, &loaded, base, &what, &motions, 0, false)?;
     let stage = "adaptation, no payload: fin_dwh".to_string();
     let unadapted_no_payload = fin_dwh_pos(setup, &free, base, &stage, &motions)?;
+    let limits = limits(setup, (&loaded, &free), &motions)?;
     let mut rows = Vec::with_capacity(plan.minutes.len());
     for &minutes in &plan.minutes {
         let label = format!("adaptation {minutes} min");
@@ -191,5 +236,6 @@ pub fn adaptation(
         unadapted_payload: pos(&unadapted, "adaptation fin_dwh")?,
         unadapted_no_payload,
         rows,
+        limits: Some(limits),
     })
 }

@@ -1,10 +1,14 @@
 //! The payload-adaptation section of `REPORT.md` (issue 13; beyond the paper): FIN-DWH's
 //! joint position error with the payload after fine-tuning on N minutes of payload logs,
 //! against the no-payload error it is meant to regain, and what the fine-tune costs without
-//! the payload.
+//! the payload. Where the study measured its limits, each row also shows its share of the
+//! baseline → ILC gap with the payload (100 % = as good as the oracle), and the text sets that
+//! beside the unadapted model's share without the payload: the target asks adaptation to come
+//! closer to the payload's oracle than the no-payload model comes to its own.
 
-use super::format::{above_below, head, pm, POS_DP};
-use crate::results::AdaptationSummary;
+use super::format::{above_below, head, pm, signed_pct, POS_DP};
+use super::gap::closed;
+use crate::results::{AdaptationLimits, AdaptationSummary};
 use std::fmt::Write;
 
 /// The issue's target: within this fraction of the unadapted no-payload error.
@@ -15,6 +19,32 @@ const TARGET_MINUTES: f64 = 5.0;
 /// How far `err` lies from `reference`, in words (`18% above`).
 fn versus(err: f64, reference: f64) -> String {
     above_below(err / reference - 1.0)
+}
+
+/// The share of the payload's baseline → ILC gap that `err` closes, as a table cell.
+fn share(a: &AdaptationSummary, err: f64) -> String {
+    let cell = |l: &AdaptationLimits| {
+        let p = closed(a.baseline_payload.mean, l.ilc_payload.mean, err);
+        signed_pct(p).replace('+', "")
+    };
+    a.limits.as_ref().map_or("—".into(), cell)
+}
+
+/// The sentence on the limits: the oracle's errors and the no-payload model's share of its gap.
+fn limits_text(out: &mut String, a: &AdaptationSummary, l: &AdaptationLimits) {
+    let free = closed(
+        l.baseline_no_payload.mean,
+        l.ilc_no_payload.mean,
+        a.unadapted_no_payload.mean,
+    );
+    let _ = writeln!(
+        out,
+        "The limit on the same motions: the ILC oracle (not deployable) reaches {} with the payload and {} without it. Without the payload the baseline has {} and the unadapted FIN-DWH closes {} of its baseline → ILC gap; \"Payload gap closed\" is each model's share of the baseline → ILC gap with the payload.\n",
+        pm(l.ilc_payload, POS_DP),
+        pm(l.ilc_no_payload, POS_DP),
+        pm(l.baseline_no_payload, POS_DP),
+        signed_pct(free).replace('+', ""),
+    );
 }
 
 /// Appends the section; writes nothing when the study was not run.
@@ -37,6 +67,9 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
         pm(a.unadapted_no_payload, POS_DP),
         pm(a.baseline_payload, POS_DP),
     );
+    if let Some(l) = &a.limits {
+        limits_text(out, a, l);
+    }
     head(
         out,
         &[
@@ -44,6 +77,7 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
             "Trajectories",
             "Epochs (kept)",
             "With payload, rad",
+            "Payload gap closed",
             "Against the no-payload reference",
             "Without payload, rad",
             "Against the no-payload reference",
@@ -51,23 +85,35 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
     );
     let _ = writeln!(
         out,
-        "| 0 (unadapted) | — | — | {} | {} | {} | — |",
+        "| 0 (unadapted) | — | — | {} | {} | {} | {} | — |",
         pm(a.unadapted_payload, POS_DP),
+        share(a, a.unadapted_payload.mean),
         versus(a.unadapted_payload.mean, reference),
         pm(a.unadapted_no_payload, POS_DP),
     );
     for r in &a.rows {
         let _ = writeln!(
             out,
-            "| {} | {} | {} ({}) | {} | {} | {} | {} |",
+            "| {} | {} | {} ({}) | {} | {} | {} | {} | {} |",
             r.minutes,
             r.trajectories,
             r.epochs,
             r.best_epoch,
             pm(r.payload, POS_DP),
+            share(a, r.payload.mean),
             versus(r.payload.mean, reference),
             pm(r.no_payload, POS_DP),
             versus(r.no_payload.mean, reference),
+        );
+    }
+    if let Some(l) = &a.limits {
+        let _ = writeln!(
+            out,
+            "| ILC (oracle, not deployable) | — | — | {} | 100% | {} | {} | {} |",
+            pm(l.ilc_payload, POS_DP),
+            versus(l.ilc_payload.mean, reference),
+            pm(l.ilc_no_payload, POS_DP),
+            versus(l.ilc_no_payload.mean, reference),
         );
     }
     let target = a
