@@ -17,18 +17,22 @@ fn the_study_trains_and_evaluates_each_method_for_each_lookahead() {
     let dir = tempfile::tempdir().unwrap();
     let heard = Arc::new(Mutex::new(std::collections::BTreeSet::new()));
     let h = heard.clone();
-    let on_epoch: eval::LookaheadEpoch = Arc::new(move |k, m, _| {
-        h.lock().unwrap().insert((k, m.key()));
+    let on_epoch: eval::LookaheadEpoch = Arc::new(move |seed, k, m, _| {
+        h.lock().unwrap().insert((seed, k, m.key()));
     });
-    let err = lookahead_study(&setup, &data, &[1, 0], 1, 2, dir.path(), on_epoch.clone());
-    assert!(matches!(
-        err,
-        Err(EvalError::InvalidOption {
-            what: "lookahead",
-            ..
-        })
-    ));
-    let rows = lookahead_study(&setup, &data, &[1, 2], 1, 2, dir.path(), on_epoch).unwrap();
+    let study = |ks: &[usize], seeds: &[u64]| {
+        lookahead_study(&setup, &data, ks, seeds, 2, dir.path(), on_epoch.clone())
+    };
+    for (ks, seeds, what) in [
+        (&[1, 0][..], &[1][..], "lookahead"),
+        (&[1], &[], "lookahead training seeds"),
+    ] {
+        match study(ks, seeds) {
+            Err(EvalError::InvalidOption { what: w, .. }) => assert_eq!(w, what),
+            other => panic!("{ks:?} {seeds:?}: {:?}", other.map(|r| r.len())),
+        }
+    }
+    let rows = study(&[1, 2], &[1, 4]).unwrap();
     let keys: Vec<(usize, &str, usize)> = rows
         .iter()
         .map(|r| (r.lookahead, r.method.as_str(), r.fin_steps))
@@ -58,6 +62,12 @@ fn the_study_trains_and_evaluates_each_method_for_each_lookahead() {
             8_086 + grow(21 + 14)
         ]
     );
+    // Each row is over the two seeds: per seed, the model file's own run on the same motions
+    // and noise (the per-trajectory mean across seeds has the mean of the seeds' means).
+    let motions = eval::calibrate::eval_motions(&profile, 2, 1.0, 5).unwrap();
+    let plant = sim::Simulator::new(&profile, 0.0).unwrap();
+    let arm = plant.arm().clone();
+    let mut data = robot::Data::new(&arm);
     for r in &rows {
         assert_eq!(r.summary.n, 2);
         assert!(r.summary.runtime_s.is_some() && r.summary.improvement_pct.is_some());
@@ -65,18 +75,51 @@ fn the_study_trains_and_evaluates_each_method_for_each_lookahead() {
             1 => String::new(),
             s => format!("_s{s}"),
         };
-        let path = dir.path().join(format!(
-            "lookahead/{}_k{}{steps}.safetensors",
-            r.method, r.lookahead
-        ));
-        let m = ModelFile::load(&path).unwrap();
-        assert_eq!((m.lookahead, m.fin_steps), (r.lookahead, r.fin_steps));
-        if let Some(fin) = &m.fin {
-            assert_eq!(fin.lookahead, 1, "one FIN with the paper's window");
+        let spread = r.summary.seeds.as_ref().unwrap();
+        assert_eq!(spread.seeds, [1, 4]);
+        let mut fins = Vec::new();
+        for (seed, suffix) in [(1, ""), (4, ".seed4")] {
+            let path = dir.path().join(format!(
+                "lookahead/{}_k{}{steps}{suffix}.safetensors",
+                r.method, r.lookahead
+            ));
+            let m = ModelFile::load(&path).unwrap();
+            assert_eq!((m.lookahead, m.fin_steps), (r.lookahead, r.fin_steps));
+            assert_eq!(m.train.as_ref().unwrap().config["seed"], seed);
+            if let Some(fin) = &m.fin {
+                assert_eq!(fin.lookahead, 1, "one FIN with the paper's window");
+                fins.push(fin.clone());
+            }
+            let net = deploy::Net::new(&m).unwrap();
+            let errors: Vec<f64> = motions
+                .iter()
+                .enumerate()
+                .map(|(i, mo)| {
+                    let cmd = deploy::feedforward(&net, &mo.traj, arm.limits()).unwrap().0;
+                    let seed = sim::job_seed(5, i);
+                    let opts = sim::ExecuteOptions::default();
+                    let run = plant.run(Mode::PositionWId, &mo.traj, &cmd, mo.speed, seed, opts);
+                    eval::metrics::recording(&arm, &mut data, &run.unwrap().recording).unwrap()[0]
+                })
+                .collect();
+            let i = usize::from(seed == 4);
+            let mean = errors.iter().sum::<f64>() / 2.0;
+            assert!(
+                (spread.means[i][0] - mean).abs() < 1e-12,
+                "{mean} vs {spread:?}"
+            );
         }
+        if let [a, b] = fins.as_slice() {
+            assert_ne!(a, b, "each seed trains its own FIN");
+        }
+        let both = (spread.means[0][0] + spread.means[1][0]) / 2.0;
+        assert!((r.summary.pos.mean - both).abs() < 1e-12);
     }
     let heard = heard.lock().unwrap();
-    for want in [(1, "fin"), (1, "dwh"), (2, "dwh"), (2, "fin_dwh")] {
-        assert!(heard.contains(&want), "{want:?} in {heard:?}");
+    for seed in [1, 4] {
+        for (k, m) in [(1, "fin"), (1, "dwh"), (2, "dwh"), (2, "fin_dwh")] {
+            let want = (seed, k, m);
+            assert!(heard.contains(&want), "{want:?} in {heard:?}");
+        }
     }
 }

@@ -519,6 +519,7 @@ fn the_lookahead_table_renders_its_rows_and_old_results_load_without_it() {
     };
     results.lookahead = Some(vec![
         row(1, "dwh", 1, 0.8),
+        row(1, "fin_dwh", 1, 0.6),
         row(5, "fin_dwh", 1, 0.5),
         row(5, "fin_dwh", 5, 0.5),
     ]);
@@ -529,34 +530,36 @@ fn the_lookahead_table_renders_its_rows_and_old_results_load_without_it() {
     assert!(md.contains("### Lookahead windows"), "{md}");
     // The gap table lists k > 1 beside the paper's rows (k = 1 is those rows).
     assert!(
-        md.contains("| FIN-DWH, lookahead k = 5 (training seed 7) | 50% | 50% | 50% | 50% |"),
+        md.contains(
+            "| FIN-DWH, lookahead k = 5 (mean over training seeds 7, 8) | 50% | 50% | 50% | 50% |"
+        ),
         "{md}"
     );
     assert!(
         md.contains(
-            "| FIN-DWH, 5 FIN steps, lookahead k = 5 (training seed 7) | 50% | 50% | 50% | 50% |"
+            "| FIN-DWH, 5 FIN steps, lookahead k = 5 (mean over training seeds 7, 8) | 50% | 50% | 50% | 50% |"
         ),
         "{md}"
     );
     assert!(!md.contains("lookahead k = 1 "), "{md}");
-    // k, name, parameters, then the position cell with its improvement over the baseline.
-    assert!(
-        md.contains("| 1 | DWH | 1001 | 0.0552±0.0048 (+20%) |"),
-        "{md}"
-    );
-    assert!(
-        md.contains("| 5 | FIN-DWH | 1005 | 0.0345±0.0030 (+50%) |"),
-        "{md}"
-    );
-    assert!(
-        md.contains("| 5 | FIN-DWH, 5 FIN steps | 1005 | 0.0345±0.0030 (+50%) |"),
-        "{md}"
-    );
+    // k, name, parameters, then the position cell with its improvement over the baseline and
+    // the spread of the two seeds' means (±2 % of 0.0552: sd 0.0552·0.02·√2 = 0.0016).
+    for cells in [
+        "| 1 | DWH | 1001 | 0.0552±0.0048 (+20%); σ 0.0016 over 2 seeds |",
+        "| 5 | FIN-DWH | 1005 | 0.0345±0.0030 (+50%); σ 0.0010 over 2 seeds |",
+        "| 5 | FIN-DWH, 5 FIN steps | 1005 | 0.0345±0.0030 (+50%); σ 0.0010 over 2 seeds |",
+        "2 training seeds (7, 8): each row is over the per-trajectory mean across seeds",
+        // Both seeds of FIN-DWH (0.6) lie below DWH's (0.8) at k = 1; k = 5 has no DWH row.
+        "- k = 1: Per training seed, FIN-DWH has the lower joint position error in 2 of 2: FIN-DWH is better than DWH in every seed: the order holds over seeds.",
+    ] {
+        assert!(md.contains(cells), "lacks {cells}:\n{md}");
+    }
+    assert!(!md.contains("- k = 5:"), "{md}");
     let json = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
     let back: Results = serde_json::from_str(&json).unwrap();
     assert_eq!(back, results);
     // A row written before FIN steps existed reads as the paper's one step.
-    let mut old = serde_json::to_value(&results.lookahead.as_ref().unwrap()[2]).unwrap();
+    let mut old = serde_json::to_value(&results.lookahead.as_ref().unwrap()[3]).unwrap();
     old.as_object_mut().unwrap().remove("fin_steps");
     let old: eval::LookaheadRow = serde_json::from_value(old).unwrap();
     assert_eq!(old.fin_steps, 1);

@@ -10,7 +10,7 @@
 //!    each single-threaded and deterministic;
 //! 4. evaluate: every experiment on held-out motions (evaluation seed domain) and the report;
 //! 5. with `--extended`, the studies too long for the 10-minute budget: lookahead k = 1, 2, 5,
-//!    10 (DWH and FIN-DWH retrained for each k) and the training-mix study (FIN-DWH trained on
+//!    10 (DWH and FIN-DWH retrained for each k with every training seed) and the training-mix study (FIN-DWH trained on
 //!    three mixes of motion kinds, scored on the kinds suite).
 //!
 //! The same seed gives the same dataset, weights and report numbers (runtimes aside).
@@ -229,9 +229,9 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
         let t = Instant::now();
         let spin = bars.spinner("extended: lookahead study (k = 1, 2, 5, 10)");
         let shown = spin.clone();
-        let on_epoch: eval::LookaheadEpoch = Arc::new(move |k, m, e| {
+        let on_epoch: eval::LookaheadEpoch = Arc::new(move |seed, k, m, e| {
             shown.set_message(format!(
-                "extended: lookahead k = {k}, {} epoch {}/{}",
+                "extended: lookahead k = {k}, {} (seed {seed}) epoch {}/{}",
                 m.key(),
                 e.done,
                 e.epochs
@@ -241,7 +241,7 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
             &setup,
             &data,
             &LOOKAHEADS,
-            args.seed,
+            &seeds,
             scale.n_main,
             &work,
             on_epoch,

@@ -4,19 +4,23 @@
 //! noise.
 //!
 //! Every model is trained as `reproduce` trains its method ([`Learned::config`]: the budgeted
-//! preset and the seed) with the window's lookahead set to k. One FIN with the paper's window
-//! is trained first and frozen inside every FIN-DWH: it reads the first 6N values of the
-//! k-window (its own window), so the FIN-DWHs differ only in what their DWH sees. Models are
-//! trained two at a time, each on its own thread (as [`crate::schedule`] does), and written to
-//! `<work>/lookahead/<key>_k<k>.safetensors`. The runtime is that of one `deploy::feedforward`
-//! call per trajectory, timed one trajectory at a time, as in Table I's runtime column.
+//! preset and the seed) with the window's lookahead set to k, once per training seed. For each
+//! seed one FIN with the paper's window is trained first and frozen inside that seed's
+//! FIN-DWHs: it reads the first 6N values of the k-window (its own window), so the FIN-DWHs
+//! differ only in what their DWH sees. Models are trained two at a time, each on its own
+//! thread (as [`crate::schedule`] does), and written to
+//! `<work>/lookahead/<key>_k<k>.safetensors` for the first seed and
+//! `<key>_k<k>.seed<s>.safetensors` for the others. Each row is over the per-trajectory mean
+//! across seeds, with the seeds' spread, as in the main table. The runtime is the first seed's
+//! model's: one `deploy::feedforward` call per trajectory, timed one trajectory at a time, as
+//! in Table I's runtime column.
 //!
 //! For each k > 1 one more FIN-DWH reads k FIN predictions (`deploy::ModelFile::fin_steps`):
 //! the same FIN run on each of the k paper windows inside the k-window, so the DWH sees the
 //! arm predicted at t + 1, …, t + k (`<work>/lookahead/fin_dwh_k<k>_s<k>.safetensors`).
 
 use super::execute::{evaluate, Control};
-use super::main_table::simulator;
+use super::main_table::{over_seeds, simulator};
 use super::setup::Setup;
 use super::Scale;
 use crate::results::LookaheadRow;
@@ -28,9 +32,9 @@ use record::Dataset;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Hears every epoch of every model of the study: the lookahead k, the method (FIN, DWH or
-/// FIN-DWH) and learn's report.
-pub type LookaheadEpoch = Arc<dyn Fn(usize, Learned, &Epoch) + Send + Sync>;
+/// Hears every epoch of every model of the study: the training seed, the lookahead k, the
+/// method (FIN, DWH or FIN-DWH) and learn's report.
+pub type LookaheadEpoch = Arc<dyn Fn(u64, usize, Learned, &Epoch) + Send + Sync>;
 
 /// The methods compared for each k, in table order.
 const METHODS: [Learned; 2] = [Learned::Dwh, Learned::FinDwh];
@@ -68,8 +72,12 @@ impl Job {
         }
     }
 
-    fn out(self, dir: &Path) -> PathBuf {
-        dir.join(format!("{}.safetensors", self.key()))
+    /// The model file for training seed `seed`; `primary` (the first seed) has no suffix.
+    fn out(self, dir: &Path, seed: u64, primary: bool) -> PathBuf {
+        match primary {
+            true => dir.join(format!("{}.safetensors", self.key())),
+            false => dir.join(format!("{}.seed{seed}.safetensors", self.key())),
+        }
     }
 
     fn config(self, seed: u64) -> TrainConfig {
@@ -81,11 +89,12 @@ impl Job {
     }
 }
 
-/// Trains `jobs` two at a time, gathered in job order.
+/// Trains `jobs` two at a time with training seed `seed` (`primary`: the first), gathered in
+/// job order.
 fn train_jobs(
     jobs: &[Job],
     data: &Dataset,
-    seed: u64,
+    (seed, primary): (u64, bool),
     dir: &Path,
     fin: Option<&ModelFile>,
     on_epoch: &LookaheadEpoch,
@@ -100,17 +109,18 @@ fn train_jobs(
                     s.spawn(move || {
                         let opts = RunOptions {
                             progress: Some(Arc::new(move |e: &Epoch| {
-                                on_epoch(job.k, job.method, e)
+                                on_epoch(seed, job.k, job.method, e)
                             })),
                             resume: false,
                         };
                         let (arch, cfg) = (job.method.arch(), job.config(seed));
-                        learn::train(arch, data, &cfg, fin, &job.out(dir), &opts).map_err(
-                            |source| EvalError::Learn {
-                                method: job.key(),
+                        let out = job.out(dir, seed, primary);
+                        learn::train(arch, data, &cfg, fin, &out, &opts).map_err(|source| {
+                            EvalError::Learn {
+                                method: format!("{} (seed {seed})", job.key()),
                                 source: Box::new(source),
-                            },
-                        )
+                            }
+                        })
                     })
                 })
                 .collect();
@@ -125,16 +135,17 @@ fn train_jobs(
 }
 
 /// For each lookahead in `ks` (each 1 to `deploy::window::MAX_LOOKAHEAD`), trains DWH,
-/// FIN-DWH and (k > 1) FIN-DWH with k FIN steps on `data` with `seed` and evaluates them on the
-/// first `n_eval` (at least 2) main evaluation motions at the main tables' speed: one row per
-/// model, in the order of `ks`, DWH first, with the improvement over the baseline on the same
-/// motions. Models go to
-/// `<work>/lookahead/`; `on_epoch` hears every epoch (from the training threads).
+/// FIN-DWH and (k > 1) FIN-DWH with k FIN steps on `data` with each training seed of `seeds`
+/// (at least one; the first is the primary) and evaluates them on the first `n_eval` (at least
+/// 2) main evaluation motions at the main tables' speed: one row per model, in the order of
+/// `ks`, DWH first, over the seeds, with the improvement over the baseline on the same
+/// motions. Models go to `<work>/lookahead/`; `on_epoch` hears every epoch (from the training
+/// threads).
 pub fn lookahead_study(
     setup: &Setup,
     data: &Dataset,
     ks: &[usize],
-    seed: u64,
+    seeds: &[u64],
     n_eval: usize,
     work: &Path,
     on_epoch: LookaheadEpoch,
@@ -143,6 +154,12 @@ pub fn lookahead_study(
         return Err(EvalError::InvalidOption {
             what: "n_eval",
             value: format!("{n_eval} (at least 2 for a confidence interval)"),
+        });
+    }
+    if seeds.is_empty() {
+        return Err(EvalError::InvalidOption {
+            what: "lookahead training seeds",
+            value: "[] (at least one)".into(),
         });
     }
     if let Some(&k) = ks
@@ -164,9 +181,13 @@ pub fn lookahead_study(
         k: 1,
         fin_steps: 1,
     };
-    let fin = train_jobs(&[fin_job], data, seed, &dir, None, &on_epoch)?.remove(0);
     let jobs: Vec<Job> = ks.iter().flat_map(|&k| Job::for_lookahead(k)).collect();
-    let models = train_jobs(&jobs, data, seed, &dir, Some(&fin), &on_epoch)?;
+    let mut per_seed = Vec::with_capacity(seeds.len());
+    for (i, &seed) in seeds.iter().enumerate() {
+        let run = (seed, i == 0);
+        let fin = train_jobs(&[fin_job], data, run, &dir, None, &on_epoch)?.remove(0);
+        per_seed.push(train_jobs(&jobs, data, run, &dir, Some(&fin), &on_epoch)?);
+    }
 
     let motions =
         crate::calibrate::eval_motions(setup.profile, n_eval, Scale::paper().speed, setup.seed)?;
@@ -182,25 +203,22 @@ pub fn lookahead_study(
     )?
     .stats("baseline")?;
     jobs.iter()
-        .zip(&models)
-        .map(|(job, model)| {
+        .enumerate()
+        .map(|(j, job)| {
             let key = job.key();
-            let stage = format!("lookahead: {key}");
-            let run = evaluate(
-                setup,
-                &sim,
-                Control::Learned(model),
-                (&key, &stage),
-                &motions,
-                0,
-                false,
-            )?;
+            let mut runs = Vec::with_capacity(seeds.len());
+            for (&seed, models) in seeds.iter().zip(&per_seed) {
+                let stage = format!("lookahead: {key} (seed {seed})");
+                let control = Control::Learned(&models[j]);
+                let run = evaluate(setup, &sim, control, (&key, &stage), &motions, 0, false)?;
+                runs.push((seed, run));
+            }
             Ok(LookaheadRow {
                 lookahead: job.k,
                 method: job.method.key().to_string(),
                 fin_steps: job.fin_steps,
-                params: deploy::arch::count(&model.specs()),
-                summary: run.summary(&key, Some(baseline))?,
+                params: deploy::arch::count(&per_seed[0][j].specs()),
+                summary: over_seeds(&key, runs, baseline)?,
             })
         })
         .collect()

@@ -77,7 +77,7 @@ pub fn main_table(
 
 /// One method's row from its runs per seed (primary first): the statistics of the
 /// per-trajectory mean across seeds, the primary seed's runtime, and the seeds' spread.
-fn over_seeds(
+pub(super) fn over_seeds(
     key: &str,
     runs: Vec<(u64, Evaluated)>,
     baseline: [crate::Stat; 4],
@@ -90,7 +90,7 @@ fn over_seeds(
     let seeds = runs.iter().map(|(s, _)| *s).collect();
     let mut iter = runs.into_iter().map(|(_, r)| r);
     let mut first = iter.next().ok_or(EvalError::MissingModel {
-        experiment: "the main table",
+        experiment: "a table over training seeds",
         model: "a learned method",
     })?;
     for run in iter {

@@ -234,7 +234,7 @@ fn ranking(r: &Results, out: &mut Vec<String>) {
 }
 
 /// Whether FIN-DWH's order against DWH on joint position holds in every training seed.
-fn seed_order(fd: &MethodSummary, d: &MethodSummary) -> String {
+pub(crate) fn seed_order(fd: &MethodSummary, d: &MethodSummary) -> String {
     let (Some(f), Some(g)) = (&fd.seeds, &d.seeds) else {
         return String::new();
     };

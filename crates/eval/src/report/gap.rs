@@ -66,12 +66,23 @@ pub(crate) fn gap_table(out: &mut String, r: &Results) {
     let n_ilc = r.methods.get("ilc").map_or(0, |m| m.n);
     let ahead = r.lookahead.iter().flatten();
     for l in ahead.filter(|l| l.lookahead > 1 && l.summary.n == n_ilc) {
-        let name = format!(
-            "{}, lookahead k = {} (training seed {})",
-            l.name(),
-            l.lookahead,
-            r.run.seed
-        );
+        // Rows written before the study had seeds used the run's seed alone.
+        let seeds = l
+            .summary
+            .seeds
+            .as_ref()
+            .map_or(vec![r.run.seed], |s| s.seeds.clone());
+        let seeds = match seeds.as_slice() {
+            [one] => format!("training seed {one}"),
+            many => format!(
+                "mean over training seeds {}",
+                many.iter()
+                    .map(u64::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        };
+        let name = format!("{}, lookahead k = {} ({seeds})", l.name(), l.lookahead);
         row(out, &name, &l.summary);
     }
     let _ = writeln!(out);

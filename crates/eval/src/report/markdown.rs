@@ -43,7 +43,12 @@ fn improvement(m: &MethodSummary, pick: fn(&Improvement) -> Option<f64>) -> Stri
 
 /// `mean±ci (impr%)`, then `; σ 0.0008 over 3 seeds` for a method trained with several seeds
 /// (the standard deviation of the seed means of metric `k`: 0 pos, 1 vel, 2 eef, 3 extra).
-fn cell(m: &MethodSummary, k: usize, dp: usize, pick: fn(&Improvement) -> Option<f64>) -> String {
+pub(crate) fn cell(
+    m: &MethodSummary,
+    k: usize,
+    dp: usize,
+    pick: fn(&Improvement) -> Option<f64>,
+) -> String {
     let spread = match &m.seeds {
         Some(s) if s.seeds.len() > 1 => {
             format!("; σ {:.*} over {} seeds", dp, s.sd[k], s.seeds.len())
