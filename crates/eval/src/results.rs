@@ -231,7 +231,9 @@ pub struct AdaptationSummary {
 /// What bounds the adaptation study: the ILC oracle ([`crate::experiments::ilc`]) on the
 /// study's motions with the payload and without it, and the baseline without it, so each
 /// fine-tune's share of the baseline → ILC gap can be set beside the no-payload model's.
-/// Joint position error per point (rad, summed over joints).
+/// Joint position error per point (rad, summed over joints). `baseline_no_payload` equals the
+/// payload table's 0 kg baseline on the same motions; it is kept here so the study stands
+/// alone.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AdaptationLimits {
     /// The ILC oracle carrying the payload.
@@ -300,8 +302,9 @@ pub struct LookaheadRow {
     pub fin_steps: usize,
     /// Trainable parameters (FIN-DWH: without its frozen FIN).
     pub params: usize,
-    /// The four metrics, the feed-forward runtime per trajectory and the improvement over the
-    /// baseline on the same motions.
+    /// The four metrics (over the per-trajectory mean across training seeds, with the seeds'
+    /// spread), the feed-forward runtime per trajectory (the first seed's model) and the
+    /// improvement over the baseline on the same motions.
     pub summary: MethodSummary,
 }
 

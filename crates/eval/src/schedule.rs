@@ -93,12 +93,17 @@ impl Job {
     /// The model file `<work>/<key>.safetensors` for the first training seed, and
     /// `<key>.seed<seed>.safetensors` for the others.
     pub fn file(self, work: &Path, first_seed: u64) -> std::path::PathBuf {
-        let key = self.method.key();
-        if self.seed == first_seed {
-            work.join(format!("{key}.safetensors"))
-        } else {
-            work.join(format!("{key}.seed{}.safetensors", self.seed))
-        }
+        seed_file(work, self.method.key(), self.seed, self.seed == first_seed)
+    }
+}
+
+/// The model file of `key` trained with `seed`: `<dir>/<key>.safetensors` for the primary
+/// (first) training seed, `<dir>/<key>.seed<seed>.safetensors` for the others.
+pub(crate) fn seed_file(dir: &Path, key: &str, seed: u64, primary: bool) -> std::path::PathBuf {
+    if primary {
+        dir.join(format!("{key}.safetensors"))
+    } else {
+        dir.join(format!("{key}.seed{seed}.safetensors"))
     }
 }
 

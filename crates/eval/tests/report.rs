@@ -531,13 +531,13 @@ fn the_lookahead_table_renders_its_rows_and_old_results_load_without_it() {
     // The gap table lists k > 1 beside the paper's rows (k = 1 is those rows).
     assert!(
         md.contains(
-            "| FIN-DWH, lookahead k = 5 (mean over training seeds 7, 8) | 50% | 50% | 50% | 50% |"
+            "| FIN-DWH, lookahead k = 5 (training seeds 7, 8) | 50% | 50% | 50% | 50% |"
         ),
         "{md}"
     );
     assert!(
         md.contains(
-            "| FIN-DWH, 5 FIN steps, lookahead k = 5 (mean over training seeds 7, 8) | 50% | 50% | 50% | 50% |"
+            "| FIN-DWH, 5 FIN steps, lookahead k = 5 (training seeds 7, 8) | 50% | 50% | 50% | 50% |"
         ),
         "{md}"
     );
@@ -548,13 +548,26 @@ fn the_lookahead_table_renders_its_rows_and_old_results_load_without_it() {
         "| 1 | DWH | 1001 | 0.0552±0.0048 (+20%); σ 0.0016 over 2 seeds |",
         "| 5 | FIN-DWH | 1005 | 0.0345±0.0030 (+50%); σ 0.0010 over 2 seeds |",
         "| 5 | FIN-DWH, 5 FIN steps | 1005 | 0.0345±0.0030 (+50%); σ 0.0010 over 2 seeds |",
-        "2 training seeds (7, 8): each row is over the per-trajectory mean across seeds",
+        "Training seeds 7, 8: each row is over the per-trajectory mean across seeds",
         // Both seeds of FIN-DWH (0.6) lie below DWH's (0.8) at k = 1; k = 5 has no DWH row.
-        "- k = 1: Per training seed, FIN-DWH has the lower joint position error in 2 of 2: FIN-DWH is better than DWH in every seed: the order holds over seeds.",
+        "FIN-DWH against DWH on joint position, per k:\n\n- k = 1: Per training seed, FIN-DWH has the lower joint position error in 2 of 2: FIN-DWH is better than DWH in every seed: the order holds over seeds.",
     ] {
         assert!(md.contains(cells), "lacks {cells}:\n{md}");
     }
     assert!(!md.contains("- k = 5:"), "{md}");
+    // Rows written before the study had seeds: the run's seed names them, and no σ or order.
+    let mut unseeded = results.clone();
+    for row in unseeded.lookahead.as_mut().unwrap() {
+        row.summary.seeds = None;
+    }
+    write_report(&dir.path().join("unseeded"), &unseeded, None).unwrap();
+    let md = std::fs::read_to_string(dir.path().join("unseeded/REPORT.md")).unwrap();
+    assert!(
+        md.contains("| FIN-DWH, lookahead k = 5 (training seed 7) | 50% |"),
+        "{md}"
+    );
+    assert!(md.contains("| 1 | DWH | 1001 | 0.0552±0.0048 (+20%) |"), "{md}");
+    assert!(!md.contains("per k:") && !md.contains("Training seeds 7"), "{md}");
     let json = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
     let back: Results = serde_json::from_str(&json).unwrap();
     assert_eq!(back, results);
@@ -644,7 +657,8 @@ fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_loa
         "| 1 | 18 | 40 (31) | 0.0450±0.0020 | 64% | 50% above | 0.0297±0.0010 | 1% below |",
         "| 5 | 90 | 40 (31) | 0.0354±0.0020 | 78% | 18% above | 0.0306±0.0010 | 2% above |",
         "| ILC (oracle, not deployable) | — | — | 0.0200±0.0010 | 100% | 33% below | 0.0100±0.0010 | 67% below |",
-        "the unadapted FIN-DWH closes 71% of its baseline → ILC gap",
+        "the unadapted FIN-DWH closes 71% of the no-payload baseline → ILC gap (0.0800 → 0.0100 rad)",
+        "each model's share of the gap with the payload (0.0900 → 0.0200 rad)",
     ] {
         assert!(md.contains(row), "REPORT.md lacks {row}:\n{md}");
     }

@@ -74,10 +74,7 @@ impl Job {
 
     /// The model file for training seed `seed`; `primary` (the first seed) has no suffix.
     fn out(self, dir: &Path, seed: u64, primary: bool) -> PathBuf {
-        match primary {
-            true => dir.join(format!("{}.safetensors", self.key())),
-            false => dir.join(format!("{}.seed{seed}.safetensors", self.key())),
-        }
+        crate::schedule::seed_file(dir, &self.key(), seed, primary)
     }
 
     fn config(self, seed: u64) -> TrainConfig {

@@ -3,10 +3,10 @@
 //! against the no-payload error it is meant to regain, and what the fine-tune costs without
 //! the payload. Where the study measured its limits, each row also shows its share of the
 //! baseline → ILC gap with the payload (100 % = as good as the oracle), and the text sets that
-//! beside the unadapted model's share without the payload: the target asks adaptation to come
-//! closer to the payload's oracle than the no-payload model comes to its own.
+//! beside the unadapted model's share of the no-payload gap, so a reader can see how near the
+//! limit adaptation comes compared with the model on the arm it was trained for.
 
-use super::format::{above_below, head, pm, signed_pct, POS_DP};
+use super::format::{above_below, head, pm, share_pct, POS_DP};
 use super::gap::closed;
 use crate::results::{AdaptationLimits, AdaptationSummary};
 use std::fmt::Write;
@@ -23,10 +23,8 @@ fn versus(err: f64, reference: f64) -> String {
 
 /// The share of the payload's baseline → ILC gap that `err` closes, as a table cell.
 fn share(a: &AdaptationSummary, err: f64) -> String {
-    let cell = |l: &AdaptationLimits| {
-        let p = closed(a.baseline_payload.mean, l.ilc_payload.mean, err);
-        signed_pct(p).replace('+', "")
-    };
+    let cell =
+        |l: &AdaptationLimits| share_pct(closed(a.baseline_payload.mean, l.ilc_payload.mean, err));
     a.limits.as_ref().map_or("—".into(), cell)
 }
 
@@ -39,11 +37,14 @@ fn limits_text(out: &mut String, a: &AdaptationSummary, l: &AdaptationLimits) {
     );
     let _ = writeln!(
         out,
-        "The limit on the same motions: the ILC oracle (not deployable) reaches {} with the payload and {} without it. Without the payload the baseline has {} and the unadapted FIN-DWH closes {} of its baseline → ILC gap; \"Payload gap closed\" is each model's share of the baseline → ILC gap with the payload.\n",
+        "The limit on the same motions: the ILC oracle (not deployable) reaches {} with the payload and {} without it. Without the payload the unadapted FIN-DWH closes {} of the no-payload baseline → ILC gap ({:.4} → {:.4} rad); \"Payload gap closed\" is each model's share of the gap with the payload ({:.4} → {:.4} rad).\n",
         pm(l.ilc_payload, POS_DP),
         pm(l.ilc_no_payload, POS_DP),
-        pm(l.baseline_no_payload, POS_DP),
-        signed_pct(free).replace('+', ""),
+        share_pct(free),
+        l.baseline_no_payload.mean,
+        l.ilc_no_payload.mean,
+        a.baseline_payload.mean,
+        l.ilc_payload.mean,
     );
 }
 
@@ -109,8 +110,9 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
     if let Some(l) = &a.limits {
         let _ = writeln!(
             out,
-            "| ILC (oracle, not deployable) | — | — | {} | 100% | {} | {} | {} |",
+            "| ILC (oracle, not deployable) | — | — | {} | {} | {} | {} | {} |",
             pm(l.ilc_payload, POS_DP),
+            share(a, l.ilc_payload.mean),
             versus(l.ilc_payload.mean, reference),
             pm(l.ilc_no_payload, POS_DP),
             versus(l.ilc_no_payload.mean, reference),

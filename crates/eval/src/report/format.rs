@@ -70,6 +70,20 @@ pub(crate) fn signed_pct(p: Option<f64>) -> String {
     }
 }
 
+/// A share of a gap in whole percent without a sign (`82%`, `-5%`), or `—` without a gap.
+pub(crate) fn share_pct(p: Option<f64>) -> String {
+    signed_pct(p).replace('+', "")
+}
+
+/// Training seeds in words: `training seed 1`, `training seeds 1, 2, 3`.
+pub(crate) fn seeds_phrase(seeds: &[u64]) -> String {
+    let list: Vec<String> = seeds.iter().map(u64::to_string).collect();
+    match list.len() {
+        1 => format!("training seed {}", list[0]),
+        _ => format!("training seeds {}", list.join(", ")),
+    }
+}
+
 /// A relative difference `rel` (fraction) in words: `18% above`, `7% below`, `level with`.
 pub(crate) fn above_below(rel: f64) -> String {
     let pct = (100.0 * rel).round();

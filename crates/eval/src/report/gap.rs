@@ -1,7 +1,7 @@
 //! The table of how much of the baseline → ILC gap each learned model closes: the ILC oracle
 //! bounds what feed-forward can achieve on these motions, so 100 % is the limit.
 
-use super::format::{head, signed_pct};
+use super::format::{head, seeds_phrase, share_pct};
 use crate::results::{MethodSummary, Results};
 use std::fmt::Write;
 
@@ -52,7 +52,7 @@ pub(crate) fn gap_table(out: &mut String, r: &Results) {
     let row = |out: &mut String, name: &str, m: &MethodSummary| {
         let m = metrics(m);
         let cells: Vec<String> = (0..4)
-            .map(|k| signed_pct(closed(b[k], i[k], m[k])).replace('+', ""))
+            .map(|k| share_pct(closed(b[k], i[k], m[k])))
             .collect();
         let _ = writeln!(out, "| {name} | {} |", cells.join(" | "));
     };
@@ -72,17 +72,12 @@ pub(crate) fn gap_table(out: &mut String, r: &Results) {
             .seeds
             .as_ref()
             .map_or(vec![r.run.seed], |s| s.seeds.clone());
-        let seeds = match seeds.as_slice() {
-            [one] => format!("training seed {one}"),
-            many => format!(
-                "mean over training seeds {}",
-                many.iter()
-                    .map(u64::to_string)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
-        };
-        let name = format!("{}, lookahead k = {} ({seeds})", l.name(), l.lookahead);
+        let name = format!(
+            "{}, lookahead k = {} ({})",
+            l.name(),
+            l.lookahead,
+            seeds_phrase(&seeds)
+        );
         row(out, &name, &l.summary);
     }
     let _ = writeln!(out);
