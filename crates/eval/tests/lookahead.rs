@@ -88,9 +88,15 @@ fn the_study_trains_and_evaluates_each_method_for_each_lookahead() {
             assert_eq!(m.train.as_ref().unwrap().config["seed"], seed);
             if let Some(fin) = &m.fin {
                 assert_eq!(fin.lookahead, 1, "one FIN with the paper's window");
-                let own = dir.path().join(format!("lookahead/fin_k1{suffix}.safetensors"));
+                let own = dir
+                    .path()
+                    .join(format!("lookahead/fin_k1{suffix}.safetensors"));
                 let own = ModelFile::load(&own).unwrap();
-                assert_eq!((&fin.params, &fin.norm), (&own.params, &own.norm), "seed {seed}");
+                assert_eq!(
+                    (&fin.params, &fin.norm),
+                    (&own.params, &own.norm),
+                    "seed {seed}"
+                );
                 fins.push(fin.clone());
             }
             let net = deploy::Net::new(&m).unwrap();

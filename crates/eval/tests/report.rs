@@ -530,9 +530,7 @@ fn the_lookahead_table_renders_its_rows_and_old_results_load_without_it() {
     assert!(md.contains("### Lookahead windows"), "{md}");
     // The gap table lists k > 1 beside the paper's rows (k = 1 is those rows).
     assert!(
-        md.contains(
-            "| FIN-DWH, lookahead k = 5 (training seeds 7, 8) | 50% | 50% | 50% | 50% |"
-        ),
+        md.contains("| FIN-DWH, lookahead k = 5 (training seeds 7, 8) | 50% | 50% | 50% | 50% |"),
         "{md}"
     );
     assert!(
@@ -566,8 +564,14 @@ fn the_lookahead_table_renders_its_rows_and_old_results_load_without_it() {
         md.contains("| FIN-DWH, lookahead k = 5 (training seed 7) | 50% |"),
         "{md}"
     );
-    assert!(md.contains("| 1 | DWH | 1001 | 0.0552±0.0048 (+20%) |"), "{md}");
-    assert!(!md.contains("per k:") && !md.contains("Training seeds 7"), "{md}");
+    assert!(
+        md.contains("| 1 | DWH | 1001 | 0.0552±0.0048 (+20%) |"),
+        "{md}"
+    );
+    assert!(
+        !md.contains("per k:") && !md.contains("Training seeds 7"),
+        "{md}"
+    );
     let json = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
     let back: Results = serde_json::from_str(&json).unwrap();
     assert_eq!(back, results);

@@ -9,6 +9,7 @@
 use super::format::{above_below, head, pm, share_pct, POS_DP};
 use super::gap::closed;
 use crate::results::{AdaptationLimits, AdaptationSummary};
+use crate::stat::Stat;
 use std::fmt::Write;
 
 /// The target: within this fraction of the unadapted no-payload error.
@@ -48,6 +49,32 @@ fn limits_text(out: &mut String, a: &AdaptationSummary, l: &AdaptationLimits) {
     );
 }
 
+/// One table row: the `lead` cells, then the errors (with, without the payload), the share of
+/// the payload's gap and each error against the no-payload reference (`—` for the reference
+/// itself unless `against_free`).
+fn row(
+    out: &mut String,
+    a: &AdaptationSummary,
+    lead: &str,
+    (payload, free): (Stat, Stat),
+    against_free: bool,
+) {
+    let reference = a.unadapted_no_payload.mean;
+    let free_vs = if against_free {
+        versus(free.mean, reference)
+    } else {
+        "—".into()
+    };
+    let _ = writeln!(
+        out,
+        "| {lead} | {} | {} | {} | {} | {free_vs} |",
+        pm(payload, POS_DP),
+        share(a, payload.mean),
+        versus(payload.mean, reference),
+        pm(free, POS_DP),
+    );
+}
+
 /// Appends the section; writes nothing when the study was not run.
 pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
     let Some(a) = a else {
@@ -84,39 +111,18 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
             "Against the no-payload reference",
         ],
     );
-    let _ = writeln!(
-        out,
-        "| 0 (unadapted) | — | — | {} | {} | {} | {} | — |",
-        pm(a.unadapted_payload, POS_DP),
-        share(a, a.unadapted_payload.mean),
-        versus(a.unadapted_payload.mean, reference),
-        pm(a.unadapted_no_payload, POS_DP),
-    );
+    let unadapted = (a.unadapted_payload, a.unadapted_no_payload);
+    row(out, a, "0 (unadapted) | — | —", unadapted, false);
     for r in &a.rows {
-        let _ = writeln!(
-            out,
-            "| {} | {} | {} ({}) | {} | {} | {} | {} | {} |",
-            r.minutes,
-            r.trajectories,
-            r.epochs,
-            r.best_epoch,
-            pm(r.payload, POS_DP),
-            share(a, r.payload.mean),
-            versus(r.payload.mean, reference),
-            pm(r.no_payload, POS_DP),
-            versus(r.no_payload.mean, reference),
+        let lead = format!(
+            "{} | {} | {} ({})",
+            r.minutes, r.trajectories, r.epochs, r.best_epoch
         );
+        row(out, a, &lead, (r.payload, r.no_payload), true);
     }
     if let Some(l) = &a.limits {
-        let _ = writeln!(
-            out,
-            "| ILC (oracle, not deployable) | — | — | {} | {} | {} | {} | {} |",
-            pm(l.ilc_payload, POS_DP),
-            share(a, l.ilc_payload.mean),
-            versus(l.ilc_payload.mean, reference),
-            pm(l.ilc_no_payload, POS_DP),
-            versus(l.ilc_no_payload.mean, reference),
-        );
+        let ilc = (l.ilc_payload, l.ilc_no_payload);
+        row(out, a, "ILC (oracle, not deployable) | — | —", ilc, true);
     }
     let target = a
         .rows
