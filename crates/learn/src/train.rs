@@ -226,7 +226,6 @@ impl Prepared {
     /// `base` with its trainable tensors replaced by `params` (`fin.`-prefixed ones go to its
     /// FIN).
     fn with_params(&self, params: &[Param]) -> Result<ModelFile, LearnError> {
-        let n = self.base.joints.len();
         let mut all = Params {
             list: params.to_vec(),
         };
@@ -235,7 +234,7 @@ impl Prepared {
         m.params = all.take(&m.specs())?;
         if let (Some(fin), false) = (m.fin.as_mut(), fp.list.is_empty()) {
             let mut fp = fp;
-            fin.params = fp.take(&Arch::Fin.specs(n, fin.lookahead))?;
+            fin.params = fp.take(&fin.specs())?;
         }
         Ok(m)
     }
