@@ -52,13 +52,11 @@ pub const SAVGOL_ORDER: usize = 2;
 fn blend_goal(cmd: &mut Trajectory, desired: &Trajectory, rule: &GoalBlend) {
     let t_len = cmd.len();
     let k = rule.samples(desired).min(t_len);
-    for i in 0..k {
-        let t = t_len - k + i;
-        let x = (i + 1) as f64 / k as f64;
-        let w = x * x * (3.0 - 2.0 * x);
+    for t in t_len - k..t_len {
+        let kept = GoalBlend::kept(t, t_len, k);
         for (c, d) in [(&mut cmd.pos, &desired.pos), (&mut cmd.vel, &desired.vel)] {
             for j in 0..cmd.joints.len() {
-                c[(t, j)] += w * (d[(t, j)] - c[(t, j)]);
+                c[(t, j)] = d[(t, j)] + kept * (c[(t, j)] - d[(t, j)]);
             }
         }
     }

@@ -122,3 +122,19 @@ fn the_model_files_rule_ends_its_commands_and_bad_rules_are_refused() {
         }
     }
 }
+
+#[test]
+fn the_kept_share_falls_along_a_smoothstep_to_nothing_at_the_goal() {
+    // 10 samples, a 4-sample blend: kept 1 before it, then 1 − smoothstep(i/4) for i = 1..4
+    // (x²(3 − 2x) at 1/4, 1/2, 3/4, 1: 5/32, 1/2, 27/32, 1).
+    let kept: Vec<f64> = (0..10).map(|t| GoalBlend::kept(t, 10, 4)).collect();
+    assert_eq!(&kept[..6], &[1.0; 6]);
+    for (got, want) in kept[6..].iter().zip([27.0 / 32.0, 0.5, 5.0 / 32.0, 0.0]) {
+        assert!((got - want).abs() < 1e-15, "{kept:?}");
+    }
+    // One sample of blend moves only the last command; a blend longer than the trajectory
+    // starts at its first sample.
+    assert_eq!(GoalBlend::kept(8, 10, 1), 1.0);
+    assert_eq!(GoalBlend::kept(9, 10, 1), 0.0);
+    assert!(GoalBlend::kept(0, 3, 5) < 1.0);
+}

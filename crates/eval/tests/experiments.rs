@@ -438,5 +438,10 @@ fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
             m.traj.pos.row(0),
             "the start is not moved"
         );
+        // The goal blend ends on the goal, as deployment's does: the final command is the
+        // desired final point, position and velocity.
+        let last = m.traj.len() - 1;
+        assert_eq!(l.command.pos.row(last), m.traj.pos.row(last));
+        assert_eq!(l.command.vel.row(last), m.traj.vel.row(last));
     }
 }

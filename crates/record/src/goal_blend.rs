@@ -105,4 +105,17 @@ impl GoalBlend {
         let blend_s = (self.decel_share * decel_s).clamp(self.min_s, self.max_s);
         ((blend_s / desired.dt).round() as usize).clamp(1, t_len)
     }
+
+    /// Share of the learned correction (command − desired) kept at sample `t` of a `t_len`-
+    /// sample trajectory whose blend spans its last `k` samples ([`GoalBlend::samples`]): 1
+    /// before the blend, then 1 − smoothstep((i + 1)/k) at the blend's sample i, so the final
+    /// command is exactly the goal. The one weight of feed-forward and the ILC alike.
+    pub fn kept(t: usize, t_len: usize, k: usize) -> f64 {
+        let start = t_len.saturating_sub(k);
+        if t < start || k == 0 {
+            return 1.0;
+        }
+        let x = ((t - start + 1) as f64 / k as f64).min(1.0);
+        1.0 - x * x * (3.0 - 2.0 * x)
+    }
 }

@@ -23,6 +23,7 @@
 
 use crate::EvalError;
 use sim::{ExecuteOptions, Mode, Simulator};
+use record::GoalBlend;
 use traj::{SavGol, Trajectory};
 
 /// Settings of the ILC oracle.
@@ -132,13 +133,7 @@ pub fn learn(
                 sg.apply(&e, &mut f)?;
                 for t in 1..t_len {
                     // Back onto the desired trajectory over the goal blend, as deployment does.
-                    let i = t as f64 - (t_len - blend) as f64;
-                    let w = if i > 0.0 {
-                        let x = i / blend as f64;
-                        1.0 - x * x * (3.0 - 2.0 * x)
-                    } else {
-                        1.0
-                    };
+                    let w = GoalBlend::kept(t, t_len, blend);
                     c[(t, j)] += w * gain * f[t];
                     c[(t, j)] = d[(t, j)] + w * (c[(t, j)] - d[(t, j)]);
                 }
