@@ -135,6 +135,13 @@ pub struct Trained {
 }
 
 impl Trained {
+    /// Models trained elsewhere, for `seeds` (primary first): each `(job, file)` pair the
+    /// model of `job`. [`crate::lookahead_study`] reuses what it holds instead of training it
+    /// again; `Trained::new(seeds, vec![])` holds only the seeds.
+    pub fn new(seeds: Vec<u64>, models: Vec<(Job, ModelFile)>) -> Self {
+        Self { seeds, models }
+    }
+
     /// The model of `method` trained with `seed`, when trained.
     pub fn get(&self, method: Learned, seed: u64) -> Option<&ModelFile> {
         self.models

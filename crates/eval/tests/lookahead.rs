@@ -1,11 +1,12 @@
 //! A tiny lookahead study: one FIN, then DWH and FIN-DWH for k = 1 and 2 (and for k = 2 a
 //! FIN-DWH reading two FIN steps), trained on a few seconds of data and evaluated on two
-//! motions. Checks the rows, the models written, and the parameter counts against a hand count.
+//! motions. Checks the rows, the models written, and the parameter counts against a hand count;
+//! then that the paper-window models handed in as the main run's are used, not retrained.
 
 mod common;
 
 use deploy::ModelFile;
-use eval::{lookahead_study, EvalError};
+use eval::{lookahead_study, EvalError, Job, Learned, Trained};
 use sim::{Mode, Profile};
 use std::sync::{Arc, Mutex};
 
@@ -21,7 +22,8 @@ fn the_study_trains_and_evaluates_each_method_for_each_lookahead() {
         h.lock().unwrap().insert((seed, k, m.key()));
     });
     let study = |ks: &[usize], seeds: &[u64]| {
-        lookahead_study(&setup, &data, ks, seeds, 2, dir.path(), on_epoch.clone())
+        let none = Trained::new(seeds.to_vec(), vec![]);
+        lookahead_study(&setup, &data, ks, &none, 2, dir.path(), on_epoch.clone())
     };
     for (ks, seeds, what) in [
         (&[1, 0][..], &[1][..], "lookahead"),
@@ -67,7 +69,7 @@ fn the_study_trains_and_evaluates_each_method_for_each_lookahead() {
     let motions = eval::calibrate::eval_motions(&profile, 2, 1.0, 5).unwrap();
     let plant = sim::Simulator::new(&profile, 0.0).unwrap();
     let arm = plant.arm().clone();
-    let mut data = robot::Data::new(&arm);
+    let mut kin = robot::Data::new(&arm);
     for r in &rows {
         assert_eq!(r.summary.n, 2);
         assert!(r.summary.runtime_s.is_some() && r.summary.improvement_pct.is_some());
@@ -108,7 +110,7 @@ fn the_study_trains_and_evaluates_each_method_for_each_lookahead() {
                     let seed = sim::job_seed(5, i);
                     let opts = sim::ExecuteOptions::default();
                     let run = plant.run(Mode::PositionWId, &mo.traj, &cmd, mo.speed, seed, opts);
-                    eval::metrics::recording(&arm, &mut data, &run.unwrap().recording).unwrap()[0]
+                    eval::metrics::recording(&arm, &mut kin, &run.unwrap().recording).unwrap()[0]
                 })
                 .collect();
             let i = usize::from(seed == 4);
@@ -124,11 +126,61 @@ fn the_study_trains_and_evaluates_each_method_for_each_lookahead() {
         let both = (spread.means[0][0] + spread.means[1][0]) / 2.0;
         assert!((r.summary.pos.mean - both).abs() < 1e-12);
     }
-    let heard = heard.lock().unwrap();
-    for seed in [1, 4] {
-        for (k, m) in [(1, "fin"), (1, "dwh"), (2, "dwh"), (2, "fin_dwh")] {
-            let want = (seed, k, m);
-            assert!(heard.contains(&want), "{want:?} in {heard:?}");
+    {
+        let heard = heard.lock().unwrap();
+        for seed in [1, 4] {
+            for (k, m) in [(1, "fin"), (1, "dwh"), (2, "dwh"), (2, "fin_dwh")] {
+                let want = (seed, k, m);
+                assert!(heard.contains(&want), "{want:?} in {heard:?}");
+            }
         }
     }
+
+    // Reuse: hand seed 4's paper-window models in as training seed 1's main-run models. The
+    // k = 1 rows must then be seed 4's (not seed 1's, which a retraining would give), nothing
+    // with the paper's window is trained or written, and the k = 2 FIN-DWH freezes the FIN
+    // handed in.
+    let file = |stem: &str| {
+        ModelFile::load(
+            &dir.path()
+                .join(format!("lookahead/{stem}.seed4.safetensors")),
+        )
+        .unwrap()
+    };
+    let job = |method| Job { method, seed: 1 };
+    let main = Trained::new(
+        vec![1],
+        vec![
+            (job(Learned::Fin), file("fin_k1")),
+            (job(Learned::Dwh), file("dwh_k1")),
+            (job(Learned::FinDwh), file("fin_dwh_k1")),
+        ],
+    );
+    let again = tempfile::tempdir().unwrap();
+    heard.lock().unwrap().clear();
+    let reused = lookahead_study(
+        &setup,
+        &data,
+        &[1, 2],
+        &main,
+        2,
+        again.path(),
+        on_epoch.clone(),
+    )
+    .unwrap();
+    for (r, before) in reused.iter().zip(&rows).take(2) {
+        let seed4 = &before.summary.seeds.as_ref().unwrap().means[1];
+        assert_eq!(r.summary.pos.mean, seed4[0], "{} k = 1", r.method);
+    }
+    let heard = heard.lock().unwrap();
+    assert!(heard.iter().all(|&(_, k, _)| k == 2), "{heard:?}");
+    let written = |stem: &str| {
+        again
+            .path()
+            .join(format!("lookahead/{stem}.safetensors"))
+            .exists()
+    };
+    assert!(!written("fin_k1") && !written("dwh_k1") && !written("fin_dwh_k1"));
+    let k2 = ModelFile::load(&again.path().join("lookahead/fin_dwh_k2.safetensors")).unwrap();
+    assert_eq!(k2.fin.unwrap().params, file("fin_k1").params);
 }

@@ -10,7 +10,8 @@
 //!    each single-threaded and deterministic;
 //! 4. evaluate: every experiment on held-out motions (evaluation seed domain) and the report;
 //! 5. with `--extended`, the studies too long for the 10-minute budget: lookahead k = 1, 2, 5,
-//!    10 (DWH and FIN-DWH retrained for each k with every training seed) and the training-mix
+//!    10 (DWH and FIN-DWH trained for each k > 1 with every training seed; k = 1 rows are the
+//!    main run's models) and the training-mix
 //!    study (FIN-DWH trained on three mixes of motion kinds, scored on the kinds suite).
 //!
 //! The same seed gives the same dataset, weights and report numbers (runtimes aside).
@@ -241,7 +242,7 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
             &setup,
             &data,
             &LOOKAHEADS,
-            &seeds,
+            &trained,
             scale.n_main,
             &work,
             on_epoch,

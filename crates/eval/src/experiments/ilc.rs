@@ -22,8 +22,8 @@
 //! after three iterations without a better command.
 
 use crate::EvalError;
-use sim::{ExecuteOptions, Mode, Simulator};
 use record::GoalBlend;
+use sim::{ExecuteOptions, Mode, Simulator};
 use traj::{SavGol, Trajectory};
 
 /// Settings of the ILC oracle.

@@ -7,8 +7,11 @@
 //! preset and the seed) with the window's lookahead set to k, once per training seed. For each
 //! seed one FIN with the paper's window is trained first and frozen inside that seed's
 //! FIN-DWHs: it reads the first 6N values of the k-window (its own window), so the FIN-DWHs
-//! differ only in what their DWH sees. Models are trained two at a time, each on its own
-//! thread (as [`crate::schedule`] does), and written to
+//! differ only in what their DWH sees. With the paper's window (the FIN, and DWH and FIN-DWH
+//! at k = 1) that training is the main run's, so the study takes those models from the
+//! [`Trained`] it is given (the main run's, on the same data) and trains only what it lacks.
+//! Models are trained two at a time, each on its own thread (as [`crate::schedule`] does),
+//! and written to
 //! `<work>/lookahead/<key>_k<k>.safetensors` for the first seed and
 //! `<key>_k<k>.seed<s>.safetensors` for the others. Each row is over the per-trajectory mean
 //! across seeds, with the seeds' spread, as in the main table. The runtime is the first seed's
@@ -24,7 +27,7 @@ use super::main_table::{over_seeds, simulator};
 use super::setup::Setup;
 use super::Scale;
 use crate::results::LookaheadRow;
-use crate::schedule::Learned;
+use crate::schedule::{Learned, Trained};
 use crate::EvalError;
 use deploy::ModelFile;
 use learn::{Epoch, RunOptions, TrainConfig};
@@ -132,21 +135,24 @@ fn train_jobs(
 }
 
 /// For each lookahead in `ks` (each 1 to `deploy::window::MAX_LOOKAHEAD`), trains DWH,
-/// FIN-DWH and (k > 1) FIN-DWH with k FIN steps on `data` with each training seed of `seeds`
-/// (at least one; the first is the primary) and evaluates them on the first `n_eval` (at least
-/// 2) main evaluation motions at the main tables' speed: one row per model, in the order of
-/// `ks`, DWH first, over the seeds, with the improvement over the baseline on the same
-/// motions. Models go to `<work>/lookahead/`; `on_epoch` hears every epoch (from the training
+/// FIN-DWH and (k > 1) FIN-DWH with k FIN steps on `data` with each training seed of
+/// `main.seeds` (at least one; the first is the primary) and evaluates them on the first
+/// `n_eval` (at least 2) main evaluation motions at the main tables' speed: one row per model,
+/// in the order of `ks`, DWH first, over the seeds, with the improvement over the baseline on
+/// the same motions. The FIN, DWH and FIN-DWH that `main` holds for a seed (trained by
+/// [`crate::train_all`] on the same `data`) stand in for that seed's paper-window trainings.
+/// New models go to `<work>/lookahead/`; `on_epoch` hears every epoch (from the training
 /// threads).
 pub fn lookahead_study(
     setup: &Setup,
     data: &Dataset,
     ks: &[usize],
-    seeds: &[u64],
+    main: &Trained,
     n_eval: usize,
     work: &Path,
     on_epoch: LookaheadEpoch,
 ) -> Result<Vec<LookaheadRow>, EvalError> {
+    let seeds = &main.seeds;
     if n_eval < 2 {
         return Err(EvalError::InvalidOption {
             what: "n_eval",
@@ -182,8 +188,28 @@ pub fn lookahead_study(
     let mut per_seed = Vec::with_capacity(seeds.len());
     for (i, &seed) in seeds.iter().enumerate() {
         let run = (seed, i == 0);
-        let fin = train_jobs(&[fin_job], data, run, &dir, None, &on_epoch)?.remove(0);
-        per_seed.push(train_jobs(&jobs, data, run, &dir, Some(&fin), &on_epoch)?);
+        let fin = match main.get(Learned::Fin, seed) {
+            Some(fin) => fin.clone(),
+            None => train_jobs(&[fin_job], data, run, &dir, None, &on_epoch)?.remove(0),
+        };
+        let held = |job: &Job| (job.k, job.fin_steps) == (1, 1);
+        let reused = |job: &Job| held(job).then(|| main.get(job.method, seed)).flatten();
+        let todo: Vec<Job> = jobs
+            .iter()
+            .filter(|j| reused(j).is_none())
+            .copied()
+            .collect();
+        let mut trained = train_jobs(&todo, data, run, &dir, Some(&fin), &on_epoch)?.into_iter();
+        let models = jobs.iter().map(|j| match reused(j) {
+            Some(m) => Some(m.clone()),
+            None => trained.next(),
+        });
+        per_seed.push(models.collect::<Option<Vec<ModelFile>>>().ok_or(
+            EvalError::MissingModel {
+                experiment: "lookahead study",
+                model: "a trained lookahead model",
+            },
+        )?);
     }
 
     let motions =

@@ -51,7 +51,7 @@ pub(crate) fn lookahead_section(out: &mut String, r: &Results) {
     let _ = writeln!(out, "### Lookahead windows\n");
     let _ = writeln!(
         out,
-        "The paper's future work: the models' input window holds the desired points t, t + 1, …, t + k (the paper: k = 1); a point past the trajectory's end repeats its final point. Each model trained as in the tables, with each training seed's FIN (k = 1) frozen inside that seed's FIN-DWHs. FIN-DWH with s FIN steps (beyond the paper): its DWH also reads the FIN's predictions from the windows that start 1, …, s − 1 points later, the arm at t + 1, …, t + s. {n} held-out trajectories, improvements over the baseline on the same motions and noise.{}\n",
+        "The paper's future work: the models' input window holds the desired points t, t + 1, …, t + k (the paper: k = 1); a point past the trajectory's end repeats its final point. Each model trained as in the tables (the k = 1 rows are the tables' own models), with each training seed's FIN (k = 1) frozen inside that seed's FIN-DWHs. FIN-DWH with s FIN steps (beyond the paper): its DWH also reads the FIN's predictions from the windows that start 1, …, s − 1 points later, the arm at t + 1, …, t + s. {n} held-out trajectories, improvements over the baseline on the same motions and noise.{}\n",
         seeds_text(rows)
     );
     head(
