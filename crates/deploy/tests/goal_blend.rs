@@ -133,8 +133,10 @@ fn the_kept_share_falls_along_a_smoothstep_to_nothing_at_the_goal() {
         assert!((got - want).abs() < 1e-15, "{kept:?}");
     }
     // One sample of blend moves only the last command; a blend longer than the trajectory
-    // starts at its first sample.
+    // spans all of it and still ends on the goal.
     assert_eq!(GoalBlend::kept(8, 10, 1), 1.0);
     assert_eq!(GoalBlend::kept(9, 10, 1), 0.0);
     assert!(GoalBlend::kept(0, 3, 5) < 1.0);
+    assert_eq!(GoalBlend::kept(2, 3, 5), 0.0);
+    assert_eq!(GoalBlend::kept(0, 3, 5), GoalBlend::kept(0, 3, 3));
 }

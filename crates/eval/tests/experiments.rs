@@ -441,7 +441,8 @@ fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
         // The goal blend ends on the goal, as deployment's does: the final command is the
         // desired final point, position and velocity.
         let last = m.traj.len() - 1;
-        assert_eq!(l.command.pos.row(last), m.traj.pos.row(last));
-        assert_eq!(l.command.vel.row(last), m.traj.vel.row(last));
+        let row = |m: &nalgebra::DMatrix<f64>| m.row(last).iter().copied().collect::<Vec<f64>>();
+        assert_eq!(row(&l.command.pos), row(&m.traj.pos));
+        assert_eq!(row(&l.command.vel), row(&m.traj.vel));
     }
 }

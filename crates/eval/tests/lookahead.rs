@@ -183,4 +183,30 @@ fn the_study_trains_and_evaluates_each_method_for_each_lookahead() {
     assert!(!written("fin_k1") && !written("dwh_k1") && !written("fin_dwh_k1"));
     let k2 = ModelFile::load(&again.path().join("lookahead/fin_dwh_k2.safetensors")).unwrap();
     assert_eq!(k2.fin.unwrap().params, file("fin_k1").params);
+
+    // A handed-in model with another window, or a FIN-DWH freezing another FIN, is refused
+    // before any training.
+    for bad in [
+        (job(Learned::Dwh), file("dwh_k2")),
+        (
+            job(Learned::FinDwh),
+            ModelFile::load(&dir.path().join("lookahead/fin_dwh_k1.safetensors")).unwrap(),
+        ),
+    ] {
+        let main = Trained::new(vec![1], vec![(job(Learned::Fin), file("fin_k1")), bad]);
+        match lookahead_study(
+            &setup,
+            &data,
+            &[1],
+            &main,
+            2,
+            again.path(),
+            on_epoch.clone(),
+        ) {
+            Err(EvalError::InvalidOption { what, .. }) => {
+                assert_eq!(what, "main run's model for the lookahead study")
+            }
+            other => panic!("{:?}", other.map(|r| r.len())),
+        }
+    }
 }

@@ -107,11 +107,13 @@ impl GoalBlend {
     }
 
     /// Share of the learned correction (command − desired) kept at sample `t` of a `t_len`-
-    /// sample trajectory whose blend spans its last `k` samples ([`GoalBlend::samples`]): 1
-    /// before the blend, then 1 − smoothstep((i + 1)/k) at the blend's sample i, so the final
-    /// command is exactly the goal. The one weight of feed-forward and the ILC alike.
+    /// sample trajectory whose blend spans its last `k` samples ([`GoalBlend::samples`]; at
+    /// most `t_len`): 1 before the blend, then 1 − smoothstep((i + 1)/k) at the blend's sample
+    /// i, so the final command is exactly the goal. The one per-sample weight of feed-forward
+    /// and the ILC alike.
     pub fn kept(t: usize, t_len: usize, k: usize) -> f64 {
-        let start = t_len.saturating_sub(k);
+        let k = k.min(t_len);
+        let start = t_len - k;
         if t < start || k == 0 {
             return 1.0;
         }

@@ -15,7 +15,8 @@
 //! the last point held at its last value, and Q the Savitzky–Golay filter of the deployment
 //! (zero-phase, so it adds no lag) that keeps sensor noise from accumulating. The first
 //! command is θd itself; the command's first point is never changed (the arm starts there) and
-//! its last points are blended back onto the goal as the learned models' are, so the arm
+//! its last points are blended back onto the goal with the learned models' per-sample share
+//! (`record::GoalBlend::kept`, applied to each update and to the correction held), so the arm
 //! settles at the goal. Each iteration uses its own noise seed (a repetition on a real arm
 //! sees new noise); the command with the lowest position error over the iterations is kept
 //! and then scored, like every other method, with the evaluation seed; the run stops early
@@ -132,7 +133,9 @@ pub fn learn(
                 }
                 sg.apply(&e, &mut f)?;
                 for t in 1..t_len {
-                    // Back onto the desired trajectory over the goal blend, as deployment does.
+                    // Back onto the desired trajectory over the goal blend with deployment's
+                    // per-sample share: each update is scaled by it and the correction held
+                    // is shrunk by it, so the command ends on the goal as deployment's does.
                     let w = GoalBlend::kept(t, t_len, blend);
                     c[(t, j)] += w * gain * f[t];
                     c[(t, j)] = d[(t, j)] + w * (c[(t, j)] - d[(t, j)]);

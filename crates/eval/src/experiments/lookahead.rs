@@ -139,8 +139,10 @@ fn train_jobs(
 /// `main.seeds` (at least one; the first is the primary) and evaluates them on the first
 /// `n_eval` (at least 2) main evaluation motions at the main tables' speed: one row per model,
 /// in the order of `ks`, DWH first, over the seeds, with the improvement over the baseline on
-/// the same motions. The FIN, DWH and FIN-DWH that `main` holds for a seed (trained by
-/// [`crate::train_all`] on the same `data`) stand in for that seed's paper-window trainings.
+/// the same motions. The FIN, DWH and FIN-DWH that `main` holds for a seed stand in for that
+/// seed's paper-window trainings: they must come from [`crate::train_all`] on the same `data`
+/// (not checked); DWH and FIN-DWH are taken only with the seed's FIN and only with the
+/// paper's window, freezing that FIN (checked).
 /// New models go to `<work>/lookahead/`; `on_epoch` hears every epoch (from the training
 /// threads).
 pub fn lookahead_study(
@@ -188,12 +190,30 @@ pub fn lookahead_study(
     let mut per_seed = Vec::with_capacity(seeds.len());
     for (i, &seed) in seeds.iter().enumerate() {
         let run = (seed, i == 0);
-        let fin = match main.get(Learned::Fin, seed) {
+        let held_fin = main.get(Learned::Fin, seed);
+        let fin = match held_fin {
             Some(fin) => fin.clone(),
             None => train_jobs(&[fin_job], data, run, &dir, None, &on_epoch)?.remove(0),
         };
-        let held = |job: &Job| (job.k, job.fin_steps) == (1, 1);
+        // Only with the seed's FIN, so every FIN-DWH of the seed freezes the same one.
+        let held = |job: &Job| held_fin.is_some() && (job.k, job.fin_steps) == (1, 1);
         let reused = |job: &Job| held(job).then(|| main.get(job.method, seed)).flatten();
+        for (job, m) in jobs.iter().filter_map(|j| reused(j).map(|m| (j, m))) {
+            let frozen = m.fin.as_ref().is_none_or(|f| f.params == fin.params);
+            if (m.lookahead, m.fin_steps) != (1, 1) || !frozen {
+                return Err(EvalError::InvalidOption {
+                    what: "main run's model for the lookahead study",
+                    value: format!(
+                        "{} (seed {seed}): lookahead {}, {} FIN steps{} (must be the paper's \
+                         window, freezing the seed's FIN)",
+                        job.method.key(),
+                        m.lookahead,
+                        m.fin_steps,
+                        if frozen { "" } else { ", another FIN" }
+                    ),
+                });
+            }
+        }
         let todo: Vec<Job> = jobs
             .iter()
             .filter(|j| reused(j).is_none())
