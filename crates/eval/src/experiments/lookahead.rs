@@ -195,10 +195,20 @@ pub fn lookahead_study(
             Some(fin) => fin.clone(),
             None => train_jobs(&[fin_job], data, run, &dir, None, &on_epoch)?.remove(0),
         };
-        // Only with the seed's FIN, so every FIN-DWH of the seed freezes the same one.
-        let held = |job: &Job| held_fin.is_some() && (job.k, job.fin_steps) == (1, 1);
-        let reused = |job: &Job| held(job).then(|| main.get(job.method, seed)).flatten();
-        for (job, m) in jobs.iter().filter_map(|j| reused(j).map(|m| (j, m))) {
+        // Only with the seed's FIN, so every FIN-DWH of the seed freezes the same one; one
+        // entry per job, the main run's model where it stands in for the training.
+        let held: Vec<Option<&ModelFile>> = jobs
+            .iter()
+            .map(|j| {
+                let paper = held_fin.is_some() && (j.k, j.fin_steps) == (1, 1);
+                paper.then(|| main.get(j.method, seed)).flatten()
+            })
+            .collect();
+        for (job, m) in jobs
+            .iter()
+            .zip(&held)
+            .filter_map(|(j, m)| m.map(|m| (j, m)))
+        {
             let frozen = m.fin.as_ref().is_none_or(|f| f.params == fin.params);
             if (m.lookahead, m.fin_steps) != (1, 1) || !frozen {
                 return Err(EvalError::InvalidOption {
@@ -216,14 +226,11 @@ pub fn lookahead_study(
         }
         let todo: Vec<Job> = jobs
             .iter()
-            .filter(|j| reused(j).is_none())
-            .copied()
+            .zip(&held)
+            .filter_map(|(j, m)| m.is_none().then_some(*j))
             .collect();
         let mut trained = train_jobs(&todo, data, run, &dir, Some(&fin), &on_epoch)?.into_iter();
-        let models = jobs.iter().map(|j| match reused(j) {
-            Some(m) => Some(m.clone()),
-            None => trained.next(),
-        });
+        let models = held.iter().map(|m| m.cloned().or_else(|| trained.next()));
         per_seed.push(models.collect::<Option<Vec<ModelFile>>>().ok_or(
             EvalError::MissingModel {
                 experiment: "lookahead study",
