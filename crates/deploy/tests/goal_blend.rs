@@ -1,8 +1,8 @@
-//! The goal blend's length: by default (Baxter's rule) half the final deceleration of the
-//! desired trajectory, within [0.25 s, 1 s]. Checked on minimum-jerk moves, whose speed peaks
-//! exactly half-way (an analytic property of the quintic), so the deceleration is half the
-//! duration; also a fixed rule (Sawyer's), the rule a model file carries into feed-forward,
-//! and out-of-range rules refused.
+//! The goal blend's length: by default (Baxter's rule) 0.9 × (D − 0.5 s) for a final
+//! deceleration of D seconds, within [0.1 s, 1.5 s]. Checked on minimum-jerk moves, whose speed
+//! peaks exactly half-way (an analytic property of the quintic), so D is half the duration;
+//! also a fixed rule (Sawyer's), a rule without the offset (files written before it), the rule
+//! a model file carries into feed-forward, and out-of-range rules refused.
 
 use deploy::{testing, Arch, DeployError, GoalBlend, ModelFile, Net};
 
@@ -19,17 +19,37 @@ fn blend_s(duration: f64) -> f64 {
 }
 
 #[test]
-fn the_blend_is_half_the_deceleration_within_its_bounds() {
+fn the_blend_grows_with_the_deceleration_past_its_offset_within_its_bounds() {
     let d = GoalBlend::default();
-    assert_eq!((d.decel_share, d.min_s, d.max_s), (0.5, 0.25, 1.0));
+    let rule = (d.decel_share, d.decel_offset_s, d.min_s, d.max_s);
+    assert_eq!(rule, (0.9, 0.5, 0.1, 1.5));
     let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
-    // 2 s: 1 s of deceleration, a 0.5 s blend.
-    assert!(close(blend_s(2.0), 0.5), "{}", blend_s(2.0));
-    // 1.2 s: 0.6 s of deceleration, 0.3 s.
-    assert!(close(blend_s(1.2), 0.3), "{}", blend_s(1.2));
-    // A short, abrupt move keeps the shortest blend; a long, slow one the longest.
+    // 2 s: 1 s of deceleration, 0.9 × 0.5 = 0.45 s of blend.
+    assert!(close(blend_s(2.0), 0.45), "{}", blend_s(2.0));
+    // 3 s: 1.5 s of deceleration, 0.9 s.
+    assert!(close(blend_s(3.0), 0.9), "{}", blend_s(3.0));
+    // A short, abrupt move keeps the shortest blend (0.6 s of deceleration: 0.09 s, and none
+    // at all for 0.3 s); a long, slow one the longest.
+    assert!(close(blend_s(1.2), d.min_s), "{}", blend_s(1.2));
     assert!(close(blend_s(0.6), d.min_s), "{}", blend_s(0.6));
     assert!(close(blend_s(6.0), d.max_s), "{}", blend_s(6.0));
+}
+
+#[test]
+fn a_rule_without_the_offset_reads_as_before_and_is_written_without_it() {
+    // Rules written before the offset existed (e.g. half the deceleration within 0.25–1 s).
+    let old: GoalBlend =
+        serde_json::from_str(r#"{"decel_share":0.5,"min_s":0.25,"max_s":1.0}"#).unwrap();
+    assert_eq!(old.decel_offset_s, 0.0);
+    assert_eq!(
+        serde_json::to_string(&old).unwrap(),
+        r#"{"decel_share":0.5,"min_s":0.25,"max_s":1.0}"#
+    );
+    let joints = vec!["a".to_string()];
+    let m = traj::min_jerk_move(joints, &[0.0], &[1.0], 2.0, DT).unwrap();
+    assert_eq!(old.samples(&m), 10, "half of 1 s");
+    let with: serde_json::Value = serde_json::to_value(GoalBlend::default()).unwrap();
+    assert_eq!(with["decel_offset_s"], 0.5);
 }
 
 #[test]
@@ -44,7 +64,11 @@ fn a_hold_at_the_end_counts_as_deceleration_and_tiny_inputs_get_one_sample() {
             held.vel[(t, 0)] = m.vel[(t, 0)];
         }
     }
-    assert_eq!(goal_blend_samples(&held), 10, "(0.6 + 0.4) s / 2");
+    assert_eq!(
+        goal_blend_samples(&held),
+        9,
+        "0.9 × ((0.6 + 0.4) s − 0.5 s)"
+    );
     let one = traj::Trajectory::zeros(DT, joints.clone(), 1);
     assert_eq!(goal_blend_samples(&one), 1);
     let empty = traj::Trajectory::zeros(DT, joints, 0);
@@ -53,11 +77,7 @@ fn a_hold_at_the_end_counts_as_deceleration_and_tiny_inputs_get_one_sample() {
 
 #[test]
 fn a_fixed_rule_ignores_the_deceleration() {
-    let sawyer = GoalBlend {
-        decel_share: 0.0,
-        min_s: 0.25,
-        max_s: 0.25,
-    };
+    let sawyer = GoalBlend::fixed(0.25);
     for duration in [0.6, 2.0, 6.0] {
         let joints = vec!["a".to_string()];
         let m = traj::min_jerk_move(joints, &[0.0], &[1.0], duration, DT).unwrap();
@@ -73,14 +93,10 @@ fn the_model_files_rule_ends_its_commands_and_bad_rules_are_refused() {
     let desired = traj::min_jerk_move(joints, &[0.1, -0.2], &[0.9, 0.4], 3.0, DT).unwrap();
     let t_len = desired.len();
     let k = goal_blend_samples(&desired);
-    assert_eq!(k, 15, "half of 1.5 s of deceleration");
+    assert_eq!(k, 18, "0.9 × (1.5 s of deceleration − 0.5 s)");
     // One sample of blend: the commands before the final one are left as filtered.
     let mut short = m.clone();
-    short.robot.goal_blend = GoalBlend {
-        decel_share: 0.0,
-        min_s: DT,
-        max_s: DT,
-    };
+    short.robot.goal_blend = GoalBlend::fixed(DT);
     let run = |m: &ModelFile| {
         let net = Net::new(m).unwrap();
         assert_eq!(net.goal_blend(), &m.robot.goal_blend);
@@ -109,16 +125,27 @@ fn the_model_files_rule_ends_its_commands_and_bad_rules_are_refused() {
     let text = |m: &ModelFile| String::from_utf8_lossy(&m.to_bytes().unwrap()).to_string();
     assert!(text(&short).contains("goal_blend"));
     assert!(!text(&m).contains("goal_blend"));
-    for (share, lo, hi) in [(f64::NAN, 0.25, 1.0), (0.5, 1.0, 0.25), (0.5, -0.1, 1.0)] {
+    let rules = [
+        (f64::NAN, 0.0, 0.25, 1.0, "decel_share"),
+        (0.5, 0.0, 1.0, 0.25, "min_s"),
+        (0.5, 0.0, -0.1, 1.0, "min_s"),
+        (0.5, -0.5, 0.25, 1.0, "decel_offset_s"),
+        (0.5, f64::INFINITY, 0.25, 1.0, "decel_offset_s"),
+    ];
+    for (share, offset, lo, hi, field) in rules {
         let mut bad = m.clone();
         bad.robot.goal_blend = GoalBlend {
             decel_share: share,
+            decel_offset_s: offset,
             min_s: lo,
             max_s: hi,
         };
         match bad.check() {
-            Err(DeployError::Param { name, .. }) => assert_eq!(name, "robot.goal_blend"),
-            other => panic!("{share} {lo} {hi}: {other:?}"),
+            Err(DeployError::Param { name, what }) => {
+                assert_eq!(name, "robot.goal_blend");
+                assert!(what.contains(field), "{what}");
+            }
+            other => panic!("{share} {offset} {lo} {hi}: {other:?}"),
         }
     }
 }

@@ -182,8 +182,10 @@ fn feedforward_maps_starts_filters_and_reports_clamps() {
         assert_eq!(raw.pos[(0, j)], d.pos[(0, j)], "first command is the start");
         assert_eq!(raw.vel[(0, j)], d.vel[(0, j)]);
     }
-    // The final command is the goal; the blend is local to the last 0.25 s (5 samples).
+    // The final command is the goal; the blend is local to the rule's last k samples.
     let last = d.len() - 1;
+    let k = net.goal_blend().samples(&d);
+    assert!((2..last).contains(&k), "{k}");
     for j in 0..7 {
         assert!((cmd.pos[(last, j)] - d.pos[(last, j)]).abs() < 1e-12);
         assert!((cmd.vel[(last, j)] - d.vel[(last, j)]).abs() < 1e-12);
@@ -193,11 +195,11 @@ fn feedforward_maps_starts_filters_and_reports_clamps() {
         .collect();
     let sg = traj::savgol(&correction, 21, 2).unwrap();
     assert!(
-        (cmd.pos[(last - 5, 0)] - (d.pos[(last - 5, 0)] + sg[last - 5])).abs() < 1e-15,
+        (cmd.pos[(last - k, 0)] - (d.pos[(last - k, 0)] + sg[last - k])).abs() < 1e-15,
         "before the blend: desired plus the filtered correction"
     );
     assert!(
-        (cmd.pos[(last - 2, 0)] - (d.pos[(last - 2, 0)] + sg[last - 2])).abs() > 1e-12,
+        (cmd.pos[(last - 1, 0)] - (d.pos[(last - 1, 0)] + sg[last - 1])).abs() > 1e-12,
         "inside the blend: moved towards the goal"
     );
     // Tight limits clamp, and the counts say so.
@@ -268,11 +270,7 @@ fn models_train_in_parallel_threads_with_the_same_result() {
 #[test]
 fn a_model_carries_its_datasets_goal_blend() {
     let mut ds = common::dataset(4);
-    ds.meta.goal_blend = deploy::GoalBlend {
-        decel_share: 0.0,
-        min_s: 0.25,
-        max_s: 0.25,
-    };
+    ds.meta.goal_blend = deploy::GoalBlend::fixed(0.25);
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("fc.safetensors");
     let cfg = common::cfg(Arch::Fc, 2);

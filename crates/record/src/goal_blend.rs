@@ -4,11 +4,16 @@
 //! Over the last samples of a trajectory, feed-forward blends the learned commands back onto
 //! the desired trajectory, so the final command is the goal and the inner controller's
 //! integral can settle the arm exactly there (`deploy::feedforward`). How long that blend
-//! should be depends on the arm: it spans `decel_share` of the desired trajectory's final
-//! deceleration (from the last peak of the desired speed ‖θ̇d‖ over all joints to the end),
-//! clamped into [`min_s`, `max_s`]. On Baxter half the deceleration within [0.25, 1] s settled
-//! the arm sooner on every kind of motion than a fixed 0.25 s and tracked as well; on Sawyer,
-//! whose plant lags more, the fixed 0.25 s is better (BENCHMARKS.md).
+//! should be depends on the arm and on the motion's final deceleration D (from the last peak of
+//! the desired speed ‖θ̇d‖ over all joints to the end): the blend spans
+//! `decel_share` × (D − `decel_offset_s`), clamped into [`min_s`, `max_s`]. On Baxter that is
+//! 0.9 × (D − 0.5 s) within [0.1, 1.5] s: an abrupt stop needs the learned correction until
+//! nearly the end, a long approach needs it taken away early. Against the rule before it (half
+//! of D within [0.25, 1] s) it settled 100 held-out motions sooner with the same tracking
+//! (extra time 0.27 → 0.17–0.23 s at the paper's window over two evaluation seeds and two
+//! training seeds, 0.16–0.18 → 0.09–0.10 s with five points of lookahead), every motion kind
+//! at least as soon, and no long move later than the baseline (BENCHMARKS.md). On Sawyer, whose
+//! plant lags more, a fixed 0.25 s is better.
 //!
 //! [`min_s`]: GoalBlend::min_s
 //! [`max_s`]: GoalBlend::max_s
@@ -28,12 +33,17 @@ pub struct BadGoalBlend {
     pub reason: &'static str,
 }
 
-/// The goal blend's length rule. Default: Baxter's (half the final deceleration, 0.25–1 s).
+/// The goal blend's length rule. Default: Baxter's (0.9 × (deceleration − 0.5 s), 0.1–1.5 s).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GoalBlend {
-    /// Share of the final deceleration the blend spans (0 = always `min_s`).
+    /// Share of the final deceleration, less `decel_offset_s`, that the blend spans (0 = always
+    /// `min_s`).
     pub decel_share: f64,
+    /// Deceleration (s) that earns no blend beyond `min_s`; absent in files written before it
+    /// existed, which meant 0 (and is left out when 0, so those files read and write as before).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub decel_offset_s: f64,
     /// Shortest blend (s).
     pub min_s: f64,
     /// Longest blend (s).
@@ -43,20 +53,36 @@ pub struct GoalBlend {
 impl Default for GoalBlend {
     fn default() -> Self {
         Self {
-            decel_share: 0.5,
-            min_s: 0.25,
-            max_s: 1.0,
+            decel_share: 0.9,
+            decel_offset_s: 0.5,
+            min_s: 0.1,
+            max_s: 1.5,
         }
     }
 }
 
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
 impl GoalBlend {
+    /// A blend of `s` seconds whatever the motion (Sawyer's rule, with 0.25 s).
+    pub fn fixed(s: f64) -> Self {
+        Self {
+            decel_share: 0.0,
+            decel_offset_s: 0.0,
+            min_s: s,
+            max_s: s,
+        }
+    }
+
     /// True for the default rule (files leave it out then, so they read and write as before).
     pub fn is_default(&self) -> bool {
         *self == GoalBlend::default()
     }
 
-    /// Checks the values: a finite share in [0, 10] and 0 ≤ min_s ≤ max_s ≤ 60 s. The one
+    /// Checks the values: a finite share in [0, 10], an offset in [0, 60] s and
+    /// 0 ≤ min_s ≤ max_s ≤ 60 s. The one
     /// check of the rule, for profiles, datasets and model files alike.
     pub fn check(&self) -> Result<(), BadGoalBlend> {
         let bad = |field, value, reason| {
@@ -72,6 +98,12 @@ impl GoalBlend {
                 self.decel_share,
                 10.0,
                 "must be in [0, 10]",
+            ),
+            (
+                "goal_blend.decel_offset_s",
+                self.decel_offset_s,
+                60.0,
+                "must be in [0, 60] s",
             ),
             ("goal_blend.min_s", self.min_s, 60.0, "must be in [0, 60] s"),
             ("goal_blend.max_s", self.max_s, 60.0, "must be in [0, 60] s"),
@@ -102,7 +134,8 @@ impl GoalBlend {
             peak -= 1;
         }
         let decel_s = (t_len - 1 - peak) as f64 * desired.dt;
-        let blend_s = (self.decel_share * decel_s).clamp(self.min_s, self.max_s);
+        let blend_s = (self.decel_share * (decel_s - self.decel_offset_s).max(0.0))
+            .clamp(self.min_s, self.max_s);
         ((blend_s / desired.dt).round() as usize).clamp(1, t_len)
     }
 

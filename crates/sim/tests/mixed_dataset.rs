@@ -49,10 +49,7 @@ fn default_mix_is_the_functional_dataset_and_mixes_are_thread_independent() {
 #[test]
 fn a_dataset_carries_its_profiles_goal_blend() {
     let sawyer = Profile::sawyer();
-    assert_eq!(
-        (sawyer.goal_blend.decel_share, sawyer.goal_blend.min_s),
-        (0.0, 0.25)
-    );
+    assert_eq!(sawyer.goal_blend, record::GoalBlend::fixed(0.25));
     let data = sim::dataset(&sawyer, 0.1, 3, Mode::PositionWId, 0.0, |_, _| {}).unwrap();
     assert_eq!(data.meta.goal_blend, sawyer.goal_blend);
     let baxter = Profile::baxter();

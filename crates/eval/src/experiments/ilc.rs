@@ -15,9 +15,11 @@
 //! the last point held at its last value, and Q the Savitzky–Golay filter of the deployment
 //! (zero-phase, so it adds no lag) that keeps sensor noise from accumulating. The first
 //! command is θd itself; the command's first point is never changed (the arm starts there) and
-//! its last points are blended back onto the goal with the learned models' per-sample share
-//! (`record::GoalBlend::kept`, applied to each update and to the correction held), so the arm
-//! settles at the goal. Each iteration uses its own noise seed (a repetition on a real arm
+//! its last points are blended back onto the goal exactly as deployment blends a learned
+//! command: the updates accumulate in an unblended command u_k, and the arm is sent
+//! θd + w(t)·(u_k − θd) with the learned models' per-sample share w (`record::GoalBlend::kept`),
+//! so the arm settles at the goal. Both u_k and the command sent are clamped into the joint
+//! limits (the clamp on u_k keeps the accumulation from winding up against a limit). Each iteration uses its own noise seed (a repetition on a real arm
 //! sees new noise); the command with the lowest position error over the iterations is kept
 //! and then scored, like every other method, with the evaluation seed; the run stops early
 //! after three iterations without a better command.
@@ -86,10 +88,12 @@ pub fn learn(
     seed: u64,
     opts: &IlcOptions,
 ) -> Result<Learned, EvalError> {
-    let (t_len, n) = (desired.len(), desired.dof());
+    let t_len = desired.len();
     let largest_odd = if t_len % 2 == 1 { t_len } else { t_len - 1 };
     let sg = SavGol::new(opts.filter_window.min(largest_odd).max(3), 2)?;
     let blend = sim.profile().goal_blend.samples(desired);
+    // u_k, the unblended command the updates accumulate in, and the command sent.
+    let mut raw = desired.clone();
     let mut command = desired.clone();
     let mut best = (f64::INFINITY, command.clone());
     let mut history = Vec::with_capacity(opts.iterations);
@@ -122,31 +126,41 @@ pub fn learn(
                 break;
             }
         }
-        for (gain, d, m, c) in [
-            (opts.gain_pos, &desired.pos, &a.pos, &mut command.pos),
-            (opts.gain_vel, &desired.vel, &a.vel, &mut command.vel),
+        let limits = sim.arm().limits();
+        for (gain, d, m, u, c, pos) in [
+            (
+                opts.gain_pos,
+                &desired.pos,
+                &a.pos,
+                &mut raw.pos,
+                &mut command.pos,
+                true,
+            ),
+            (
+                opts.gain_vel,
+                &desired.vel,
+                &a.vel,
+                &mut raw.vel,
+                &mut command.vel,
+                false,
+            ),
         ] {
-            for j in 0..n {
+            for (j, l) in limits.iter().enumerate() {
+                let (lo, hi) = if pos {
+                    (l.lower, l.upper)
+                } else {
+                    (-l.velocity, l.velocity)
+                };
                 for (t, et) in e.iter_mut().enumerate() {
                     let r = (t + opts.lead).min(t_len - 1);
                     *et = d[(r, j)] - m[(r, j)];
                 }
                 sg.apply(&e, &mut f)?;
                 for t in 1..t_len {
-                    // Back onto the desired trajectory over the goal blend with deployment's
-                    // per-sample share: each update is scaled by it and the correction held
-                    // is shrunk by it, so the command ends on the goal as deployment's does.
+                    u[(t, j)] = (u[(t, j)] + gain * f[t]).clamp(lo, hi);
                     let w = GoalBlend::kept(t, t_len, blend);
-                    c[(t, j)] += w * gain * f[t];
-                    c[(t, j)] = d[(t, j)] + w * (c[(t, j)] - d[(t, j)]);
+                    c[(t, j)] = (d[(t, j)] + w * (u[(t, j)] - d[(t, j)])).clamp(lo, hi);
                 }
-            }
-        }
-        let limits = sim.arm().limits();
-        for (j, l) in limits.iter().enumerate() {
-            for t in 0..t_len {
-                command.pos[(t, j)] = command.pos[(t, j)].clamp(l.lower, l.upper);
-                command.vel[(t, j)] = command.vel[(t, j)].clamp(-l.velocity, l.velocity);
             }
         }
     }
