@@ -19,9 +19,9 @@
 //!    file: on Baxter 0.9 × (its length − 0.5 s), 0.1 to 1.5 s) the commands are blended
 //!    smoothly back onto the desired trajectory, so the final command is exactly the goal
 //!    (θd(T−1), θ̇d(T−1)). The inner controller holds the final command until the arm
-//!    settles, and its integral action
-//!    drives the arm exactly there: a learned correction, useful while moving, would otherwise
-//!    leave a standing offset at rest (a few mrad, enough to miss Baxter's 0.5° arrival band);
+//!    settles, and its integral action drives the arm exactly there: a learned correction,
+//!    useful while moving, would otherwise leave a standing offset at rest (a few mrad,
+//!    enough to miss Baxter's 0.5° arrival band);
 //! 3. positions are clamped into [lower, upper] and velocities into ±velocity of each joint's
 //!    limits, consistently: where a position sits on a bound, a velocity pointing further out
 //!    is set to zero; accelerations are clamped into ±acceleration where the limit has one.

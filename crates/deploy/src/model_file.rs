@@ -64,7 +64,8 @@ pub struct RobotInfo {
     /// Limits, in the model's joint order.
     pub limits: Vec<JointLimit>,
     /// The arm's goal blend ([`GoalBlend`], from the training data); left out of the file when
-    /// it is the default, and a file without it reads as the default.
+    /// it is the default, and a file without it reads as the current default
+    /// ([`GoalBlend::is_default`]).
     #[serde(default, skip_serializing_if = "GoalBlend::is_default")]
     pub goal_blend: GoalBlend,
 }

@@ -10,10 +10,11 @@
 //! 0.9 × (D − 0.5 s) within [0.1, 1.5] s: an abrupt stop needs the learned correction until
 //! nearly the end, a long approach needs it taken away early. Against the rule before it (half
 //! of D within [0.25, 1] s) it settled 100 held-out motions sooner with the same tracking
-//! (extra time 0.27 → 0.17–0.23 s at the paper's window over two evaluation seeds and two
-//! training seeds, 0.16–0.18 → 0.09–0.10 s with five points of lookahead), every motion kind
-//! at least as soon, and no long move later than the baseline (BENCHMARKS.md). On Sawyer, whose
-//! plant lags more, a fixed 0.25 s is better.
+//! (extra time 0.24–0.31 → 0.17–0.23 s at the paper's window over two evaluation seeds and
+//! two training seeds, 0.16–0.17 → 0.09–0.10 s with five points of lookahead, training seed
+//! 1), every motion kind at least as soon, and no long move later than the baseline; the final
+//! `reproduce` over three training seeds: 0.28 → 0.18 s and 0.20 → 0.099 s (BENCHMARKS.md). On
+//! Sawyer, whose plant lags more, a fixed 0.25 s is better.
 //!
 //! [`min_s`]: GoalBlend::min_s
 //! [`max_s`]: GoalBlend::max_s
@@ -76,7 +77,10 @@ impl GoalBlend {
         }
     }
 
-    /// True for the default rule (files leave it out then, so they read and write as before).
+    /// True for the default rule. Files leave it out then, so a file without a goal blend
+    /// takes the current default: Baxter files written before 2026-12-22 (which left out the
+    /// rule of then, half the deceleration within 0.25–1 s) end their commands with today's
+    /// rule, the one measured best for that arm.
     pub fn is_default(&self) -> bool {
         *self == GoalBlend::default()
     }

@@ -15,12 +15,14 @@
 //! the last point held at its last value, and Q the Savitzky–Golay filter of the deployment
 //! (zero-phase, so it adds no lag) that keeps sensor noise from accumulating. The first
 //! command is θd itself; the command's first point is never changed (the arm starts there) and
-//! its last points are blended back onto the goal exactly as deployment blends a learned
+//! its last points are blended back onto the goal with deployment's blend of a learned
 //! command: the updates accumulate in an unblended command u_k, and the arm is sent
-//! θd + w(t)·(u_k − θd) with the learned models' per-sample share w (`record::GoalBlend::kept`),
-//! so the arm settles at the goal. Both u_k and the command sent are clamped into the joint
-//! limits (the clamp on u_k keeps the accumulation from winding up against a limit). Each iteration uses its own noise seed (a repetition on a real arm
-//! sees new noise); the command with the lowest position error over the iterations is kept
+//! θd + w(t)·(u_k − θd) with the learned models' per-sample share w
+//! (`record::GoalBlend::kept`), so the arm settles at the goal. Positions and velocities of
+//! both u_k and the command sent are clamped into the joint limits, each on its own (the clamp
+//! on u_k keeps the accumulation from winding up against a limit; deployment's clamp also
+//! zeroes a velocity pointing out of a position bound). Each iteration uses its own noise seed
+//! (a repetition on a real arm sees new noise); the command with the lowest position error over the iterations is kept
 //! and then scored, like every other method, with the evaluation seed; the run stops early
 //! after three iterations without a better command.
 
