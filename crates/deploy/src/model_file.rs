@@ -128,12 +128,14 @@ struct FinHeader {
     steps: usize,
 }
 
-/// The paper's lookahead k and FIN steps, both 1: what a file without the key means.
-fn paper_one() -> usize {
+/// The paper's lookahead k and FIN steps, both 1: what a model file or training
+/// configuration without the key means (a serde default, shared with `learn`).
+pub fn paper_one() -> usize {
     1
 }
 
-fn is_paper_one(k: &usize) -> bool {
+/// True for [`paper_one`]'s value: the key is then left out of the file.
+pub fn is_paper_one(k: &usize) -> bool {
     *k == paper_one()
 }
 

@@ -34,11 +34,17 @@ pub struct TrainConfig {
     pub tail_s: f64,
     /// Future desired points k in the input window (`deploy::window`); the paper's 1, which
     /// is left out of the stored options so they read as before.
-    #[serde(default = "paper_one", skip_serializing_if = "is_paper_one")]
+    #[serde(
+        default = "deploy::model_file::paper_one",
+        skip_serializing_if = "deploy::model_file::is_paper_one"
+    )]
     pub lookahead: usize,
     /// FIN-DWH only: FIN predictions its DWH reads (`deploy::ModelFile::fin_steps`; the FIN on
     /// the windows from t to t + s − 1); the paper's 1, left out of the stored options then.
-    #[serde(default = "paper_one", skip_serializing_if = "is_paper_one")]
+    #[serde(
+        default = "deploy::model_file::paper_one",
+        skip_serializing_if = "deploy::model_file::is_paper_one"
+    )]
     pub fin_steps: usize,
     /// Fine-tunes only: SHA-256 (hex) of the model file's bytes the run started from, so a
     /// fine-tuned file says it is one and which file it came from (`sha256sum` of that file).
@@ -46,15 +52,6 @@ pub struct TrainConfig {
     /// key is absent from the JSON, so older files and checkpoints read and write unchanged.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub init_sha256: Option<String>,
-}
-
-/// The paper's lookahead and FIN steps, both 1.
-fn paper_one() -> usize {
-    1
-}
-
-fn is_paper_one(k: &usize) -> bool {
-    *k == paper_one()
 }
 
 impl TrainConfig {
@@ -71,8 +68,8 @@ impl TrainConfig {
             seed: 0,
             train_fin: false,
             tail_s: 0.0,
-            lookahead: paper_one(),
-            fin_steps: paper_one(),
+            lookahead: deploy::model_file::paper_one(),
+            fin_steps: deploy::model_file::paper_one(),
             init_sha256: None,
         }
     }
