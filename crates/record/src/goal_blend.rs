@@ -86,8 +86,8 @@ impl GoalBlend {
     }
 
     /// Checks the values: a finite share in [0, 10], an offset in [0, 60] s and
-    /// 0 ≤ min_s ≤ max_s ≤ 60 s. The one
-    /// check of the rule, for profiles, datasets and model files alike.
+    /// 0 ≤ min_s ≤ max_s ≤ 60 s. The one check of the rule, for profiles, datasets and model
+    /// files alike.
     pub fn check(&self) -> Result<(), BadGoalBlend> {
         let bad = |field, value, reason| {
             Err(BadGoalBlend {

@@ -22,9 +22,9 @@
 //! both u_k and the command sent are clamped into the joint limits, each on its own (the clamp
 //! on u_k keeps the accumulation from winding up against a limit; deployment's clamp also
 //! zeroes a velocity pointing out of a position bound). Each iteration uses its own noise seed
-//! (a repetition on a real arm sees new noise); the command with the lowest position error over the iterations is kept
-//! and then scored, like every other method, with the evaluation seed; the run stops early
-//! after three iterations without a better command.
+//! (a repetition on a real arm sees new noise); the command with the lowest position error
+//! over the iterations is kept and then scored, like every other method, with the evaluation
+//! seed; the run stops early after three iterations without a better command.
 
 use crate::EvalError;
 use record::GoalBlend;
