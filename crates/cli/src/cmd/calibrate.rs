@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Plant profile: a built-in name (baxter) or a profile TOML file (default: baxter).
+    /// Plant profile: a built-in name (baxter, sawyer) or a profile TOML file (default: baxter).
     #[arg(long)]
     profile: Option<String>,
     /// Seed of the evaluation motions (evaluation domain) and the sensor noise.

@@ -20,7 +20,7 @@ pub struct Args {
     /// Output dataset file.
     #[arg(long, default_value = "data/train.fsd")]
     out: PathBuf,
-    /// Plant profile: a built-in name (baxter) or a profile TOML file (default: baxter).
+    /// Plant profile: a built-in name (baxter, sawyer) or a profile TOML file (default: baxter).
     #[arg(long)]
     profile: Option<String>,
     /// Inner controller: position, position_w_id or torque.

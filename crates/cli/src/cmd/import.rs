@@ -15,7 +15,7 @@ use traj::Trajectory;
 pub struct Args {
     /// The log: a .bag, .mcap or .db3 file, a rosbag2 folder, or a .csv sample table.
     log: PathBuf,
-    /// Robot profile: a built-in name (baxter) or a profile TOML file. It gives the joints,
+    /// Robot profile: a built-in name (baxter, sawyer) or a profile TOML file. It gives the joints,
     /// their limits, the recording rate and the settle criterion.
     #[arg(long, required_unless_present = "list")]
     profile: Option<String>,
