@@ -238,11 +238,20 @@ impl Profile {
     /// The names of the built-in profiles, as `--profile` accepts them.
     pub const BUILT_IN: [&'static str; 2] = ["baxter", "sawyer"];
 
-    /// A built-in profile by name (`baxter`, `sawyer`), or else the TOML file at that path.
+    /// A built-in profile by name (`baxter`, `sawyer`), or else the TOML file at that path. A
+    /// name that is neither (a typo such as `saywer`) is a [`SimError::ProfileParse`] listing
+    /// the built-in names, instead of a bare "file not found".
     pub fn resolve(name_or_path: &str) -> Result<Profile, SimError> {
         match name_or_path {
             "baxter" => Ok(Profile::baxter()),
             "sawyer" => Ok(Profile::sawyer()),
+            path if !Path::new(path).exists() => Err(SimError::ProfileParse {
+                origin: format!("`{path}`"),
+                message: format!(
+                    "neither a built-in profile ({}) nor an existing profile file",
+                    Profile::BUILT_IN.join(", ")
+                ),
+            }),
             path => Profile::from_file(Path::new(path)),
         }
     }
@@ -608,7 +617,20 @@ mod tests {
         assert_eq!(s.model().unwrap().name(), "sawyer_right");
         assert_eq!(s.interpolation, Interpolation::MinJerk);
         assert_eq!(Profile::baxter().interpolation, Interpolation::Bezier);
-        assert!(Profile::resolve("no-such-profile.toml").is_err());
+    }
+
+    #[test]
+    fn an_unknown_name_lists_the_built_in_profiles() {
+        for spec in ["saywer", "no-such-profile.toml"] {
+            match Profile::resolve(spec) {
+                Err(e @ SimError::ProfileParse { .. }) => {
+                    let msg = e.to_string();
+                    assert!(msg.contains(spec), "{msg}");
+                    assert!(msg.contains("baxter, sawyer"), "{msg}");
+                }
+                other => panic!("expected ProfileParse for {spec}, got {other:?}"),
+            }
+        }
     }
 
     #[test]

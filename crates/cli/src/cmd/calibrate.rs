@@ -1,7 +1,6 @@
 //! `foresight calibrate`: the paper's protocol on the simulated baseline alone, printed next
 //! to the real robot's figures with the calibration checks (see CALIBRATION.md).
 
-use crate::cmd::collect::load_profile;
 use eval::calibrate::{run as calibrate, CalibrateOptions};
 use eval::EvalError;
 use record::RecordError;
@@ -10,9 +9,8 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Plant profile: a built-in name (baxter, sawyer) or a profile TOML file (default: baxter).
-    #[arg(long)]
-    profile: Option<String>,
+    #[command(flatten)]
+    profile: super::plant::PlantArg,
     /// Seed of the evaluation motions (evaluation domain) and the sensor noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -37,7 +35,7 @@ pub enum CalibrateError {
 }
 
 pub fn run(args: &Args) -> Result<(), CalibrateError> {
-    let profile = load_profile(&args.profile)?;
+    let profile = args.profile.load()?;
     let opts = if args.quick {
         CalibrateOptions::quick()
     } else {

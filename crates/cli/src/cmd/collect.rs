@@ -5,7 +5,7 @@
 
 use crate::progress::Bars;
 use record::RecordError;
-use sim::{Mode, Profile, SimError};
+use sim::{Mode, SimError};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -20,9 +20,8 @@ pub struct Args {
     /// Output dataset file.
     #[arg(long, default_value = "data/train.fsd")]
     out: PathBuf,
-    /// Plant profile: a built-in name (baxter, sawyer) or a profile TOML file (default: baxter).
-    #[arg(long)]
-    profile: Option<String>,
+    #[command(flatten)]
+    profile: super::plant::PlantArg,
     /// Inner controller: position, position_w_id or torque.
     #[arg(long, default_value = "position_w_id")]
     mode: String,
@@ -67,15 +66,10 @@ pub fn parse_mode(name: &str) -> Result<Mode, UnknownMode> {
     Mode::from_name(name).ok_or_else(|| UnknownMode(name.to_string()))
 }
 
-/// `--profile`: a built-in name (`baxter`) or a profile TOML file; default `baxter`.
-pub fn load_profile(spec: &Option<String>) -> Result<Profile, SimError> {
-    Profile::resolve(spec.as_deref().unwrap_or("baxter"))
-}
-
 pub fn run(args: &Args) -> Result<(), CollectError> {
     let mode = parse_mode(&args.mode)?;
     let mix: traj::Mix = args.kinds.parse()?;
-    let profile = load_profile(&args.profile)?;
+    let profile = args.profile.load()?;
     let start = Instant::now();
     let bars = Bars::new();
     let bar = bars.counter("collect", 0);

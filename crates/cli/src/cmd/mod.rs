@@ -7,6 +7,7 @@ pub mod feedforward;
 pub mod import;
 pub mod models;
 pub mod plan;
+pub mod plant;
 pub mod reproduce;
 pub mod robot;
 pub mod simulate;

@@ -1,16 +1,14 @@
 //! `foresight plan`: the paper's functional training motions for an arm, as trajectory CSV
 //! files a real robot can execute (and `plan.json`, their summary).
 
-use crate::cmd::collect::load_profile;
 use record::RecordError;
 use sim::SimError;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Plant profile: a built-in name (baxter, sawyer) or a profile TOML file (default: baxter).
-    #[arg(long)]
-    profile: Option<String>,
+    #[command(flatten)]
+    profile: super::plant::PlantArg,
     /// Robot time of motions to plan (minutes); the paper uses 45.
     #[arg(long, default_value_t = 45.0)]
     minutes: f64,
@@ -45,7 +43,7 @@ pub fn run(args: &Args) -> Result<(), PlanError> {
     if !(args.minutes > 0.0 && args.minutes <= 600.0) {
         return Err(PlanError::Minutes(args.minutes));
     }
-    let profile = load_profile(&args.profile)?;
+    let profile = args.profile.load()?;
     let plan = sim::plan(&profile, args.minutes, args.seed)?;
     plan.save(&args.out)?;
     if let Some(bag) = &args.bag {

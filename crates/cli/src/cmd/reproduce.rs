@@ -47,9 +47,8 @@ pub struct Args {
     /// Worker threads (default: every core); candle's matmul stays single-threaded.
     #[arg(long)]
     threads: Option<usize>,
-    /// Plant profile: a built-in name (baxter, sawyer) or a profile TOML file (default: baxter).
-    #[arg(long)]
-    profile: Option<String>,
+    #[command(flatten)]
+    profile: super::plant::PlantArg,
     /// Robot time of training data (minutes); default 45, or 10 with --quick.
     #[arg(long)]
     minutes: Option<f64>,
@@ -99,7 +98,7 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
     learn::threads::configure(args.threads);
     let start = Instant::now();
     let bars = Bars::new();
-    let profile = crate::cmd::collect::load_profile(&args.profile)?;
+    let profile = args.profile.load()?;
     // Baxter's full report is `report/`; every other run gets its own folder by default.
     let suffix = match (profile.name.as_str(), args.quick) {
         ("baxter", false) => String::new(),

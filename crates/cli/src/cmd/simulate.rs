@@ -1,7 +1,6 @@
 //! `foresight simulate`: run a desired trajectory (and optionally learned commands) on a
 //! simulated arm, write what it did, and print the paper's metrics: the check before a real arm.
 
-use crate::cmd::collect::load_profile;
 use eval::EvalError;
 use record::RecordError;
 use sim::SimError;
@@ -10,9 +9,8 @@ use traj::csv::CsvError;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Plant profile: a built-in name (baxter, sawyer) or a profile TOML file (default: baxter).
-    #[arg(long)]
-    profile: Option<String>,
+    #[command(flatten)]
+    profile: super::plant::PlantArg,
     /// Desired trajectory CSV (`t,<joint>_pos…,<joint>_vel…,<joint>_acc…`).
     #[arg(long = "in")]
     input: PathBuf,
@@ -55,7 +53,7 @@ pub fn run(args: &Args) -> Result<(), SimulateError> {
         }
         record::check_target(out)?;
     }
-    let profile = load_profile(&args.profile)?;
+    let profile = args.profile.load()?;
     let desired = traj::csv::read(&args.input)?.traj;
     let commands = args
         .commands
