@@ -65,4 +65,21 @@ pub enum DeployError {
         /// The model's architecture.
         arch: Arch,
     },
+    /// A command that is not to be clamped (raw output) lies outside its joint's limits.
+    #[error(
+        "{what} of joint `{joint}` at sample {row} is {value}, outside its limits [{lo}, {hi}]"
+    )]
+    OutsideLimits {
+        /// Joint name.
+        joint: String,
+        /// Sample (time step).
+        row: usize,
+        /// `position` (rad), `velocity` (rad/s) or `acceleration` (rad/s²).
+        what: &'static str,
+        /// The value.
+        value: f64,
+        /// The limits.
+        lo: f64,
+        hi: f64,
+    },
 }

@@ -63,6 +63,47 @@ fn blend_goal(cmd: &mut Trajectory, desired: &Trajectory, rule: &GoalBlend) {
     }
 }
 
+/// One limit per joint, or a [`DeployError::Data`].
+fn check_limit_count(limits: &[JointLimit], joints: usize) -> Result<(), DeployError> {
+    if limits.len() == joints {
+        return Ok(());
+    }
+    Err(DeployError::Data(format!(
+        "{} joint limits for {joints} joints",
+        limits.len()
+    )))
+}
+
+/// Refuses `cmd` if any position lies outside [lower, upper], any velocity outside
+/// ±velocity or any acceleration outside ±acceleration (where the limit has one) of its
+/// joint's limit, or any value is not finite, naming the first such value (joint by joint,
+/// then sample by sample): the check for commands that are to be written unclamped, such as
+/// [`commands_raw`]'s, which must still never leave the limits.
+pub fn check_limits(cmd: &Trajectory, limits: &[JointLimit]) -> Result<(), DeployError> {
+    check_limit_count(limits, cmd.dof())?;
+    for (j, l) in limits.iter().enumerate() {
+        let amax = l.acceleration.unwrap_or(f64::INFINITY);
+        for (what, m, lo, hi) in [
+            ("position", &cmd.pos, l.lower, l.upper),
+            ("velocity", &cmd.vel, -l.velocity, l.velocity),
+            ("acceleration", &cmd.acc, -amax, amax),
+        ] {
+            let bad = |t: &usize| !(m[(*t, j)].is_finite() && (lo..=hi).contains(&m[(*t, j)]));
+            if let Some(row) = (0..cmd.len()).find(bad) {
+                return Err(DeployError::OutsideLimits {
+                    joint: cmd.joints[j].clone(),
+                    row,
+                    what,
+                    value: m[(row, j)],
+                    lo,
+                    hi,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// What post-processing did to the commands.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ClampReport {
@@ -172,13 +213,7 @@ pub fn feedforward(
     desired: &Trajectory,
     limits: &[JointLimit],
 ) -> Result<(Trajectory, ClampReport), DeployError> {
-    if limits.len() != desired.dof() {
-        return Err(DeployError::Data(format!(
-            "{} joint limits for {} joints",
-            limits.len(),
-            desired.dof()
-        )));
-    }
+    check_limit_count(limits, desired.dof())?;
     let mut ws = net.workspace();
     let mut cmd = commands_raw(net, &mut ws, desired)?;
     let (t_len, n) = (cmd.len(), cmd.dof());

@@ -5,12 +5,15 @@
 //! typed error or commands whose every position lies in [lower, upper], every |velocity| is at
 //! most the velocity limit, every |acceleration| at most the acceleration limit where there is
 //! one, and every value is finite. A forward model (FIN) is always refused.
+//!
+//! The raw output (`commands_raw`, not clamped) passes `check_limits` exactly when it lies
+//! within the limits by the same test, and a refusal names a value that is outside them.
 
 mod common;
 #[path = "../../../tests/fuzz/mod.rs"]
 mod fuzz;
 
-use deploy::{feedforward, Arch, DeployError, Net};
+use deploy::{check_limits, commands_raw, feedforward, Arch, DeployError, Net};
 use fuzz::Rng;
 use robot::JointLimit;
 use traj::Trajectory;
@@ -95,20 +98,27 @@ fn desired(rng: &mut Rng) -> Trajectory {
 }
 
 fn within(cmd: &Trajectory, limits: &[JointLimit]) {
+    if let Some(why) = outside(cmd, limits) {
+        panic!("{why}");
+    }
+}
+
+/// The first value of `cmd` outside `limits` (or not finite), described; `None` when all lie
+/// within them.
+fn outside(cmd: &Trajectory, limits: &[JointLimit]) -> Option<String> {
     for (j, l) in limits.iter().enumerate() {
         for t in 0..cmd.len() {
             let (p, v, a) = (cmd.pos[(t, j)], cmd.vel[(t, j)], cmd.acc[(t, j)]);
-            assert!(
-                p.is_finite() && v.is_finite() && a.is_finite(),
-                "sample {t}, joint {j}: pos {p}, vel {v}, acc {a} (limit {l:?})"
-            );
-            assert!(p >= l.lower && p <= l.upper, "pos {p} outside {l:?}");
-            assert!(v.abs() <= l.velocity, "vel {v} beyond {l:?}");
-            if let Some(amax) = l.acceleration {
-                assert!(a.abs() <= amax, "acc {a} beyond {l:?}");
+            let acc_ok = l.acceleration.is_none_or(|amax| a.abs() <= amax);
+            let ok = p.is_finite() && v.is_finite() && a.is_finite();
+            if !(ok && p >= l.lower && p <= l.upper && v.abs() <= l.velocity && acc_ok) {
+                return Some(format!(
+                    "sample {t}, joint {j}: pos {p}, vel {v}, acc {a} (limit {l:?})"
+                ));
             }
         }
     }
+    None
 }
 
 #[test]
@@ -143,4 +153,64 @@ fn no_command_leaves_the_limits_whatever_the_desired_input() {
     fuzz::assert_clean(&s);
     // Most cases must reach the limit check, or the property says little.
     assert!(s.accepted > s.cases / 2, "{s}");
+}
+
+#[test]
+fn raw_commands_pass_the_limit_check_exactly_when_they_are_within_the_limits() {
+    let nets = nets();
+    let s = fuzz::run(
+        "raw commands against the limits",
+        2000,
+        nets.as_slice(),
+        // Half the cases get generous limits, so that raw commands within them occur too.
+        |rng, nets| {
+            let mut l = limits(rng);
+            if rng.chance(0.5) {
+                l = vec![common::limit(-1e6, 1e6, 1e8, None); JOINTS];
+            }
+            (rng.below(nets.len()), desired(rng), l)
+        },
+        |(k, d, l): &(usize, Trajectory, Vec<JointLimit>)| {
+            let net = &nets[*k];
+            let Ok(cmd) = commands_raw(net, &mut net.workspace(), d) else {
+                return false;
+            };
+            match check_limits(&cmd, l) {
+                Ok(()) => {
+                    within(&cmd, l);
+                    true
+                }
+                Err(DeployError::OutsideLimits {
+                    joint,
+                    row,
+                    what,
+                    value,
+                    lo,
+                    hi,
+                }) => {
+                    let j = cmd
+                        .joints
+                        .iter()
+                        .position(|n| *n == joint)
+                        .expect("a joint");
+                    let m = match what {
+                        "position" => &cmd.pos,
+                        "velocity" => &cmd.vel,
+                        _ => &cmd.acc,
+                    };
+                    assert_eq!(m[(row, j)].to_bits(), value.to_bits());
+                    assert!(
+                        !(value >= lo && value <= hi),
+                        "{value} is within [{lo}, {hi}]"
+                    );
+                    assert!(outside(&cmd, l).is_some());
+                    false
+                }
+                Err(e) => panic!("unexpected error {e}"),
+            }
+        },
+    );
+    fuzz::assert_clean(&s);
+    // Both outcomes must occur, or the property says little.
+    assert!(s.accepted > 0 && s.accepted < s.cases, "{s}");
 }

@@ -104,7 +104,7 @@ impl From<DeployError> for Failure {
             DeployError::Data(_) => FS_ERR_SIZE,
             DeployError::NonFinite { .. }
             | DeployError::Traj(traj::TrajError::NonFiniteSample { .. }) => FS_ERR_NON_FINITE,
-            DeployError::Traj(_) => FS_ERR_INVALID,
+            DeployError::Traj(_) | DeployError::OutsideLimits { .. } => FS_ERR_INVALID,
         };
         Failure::Error(code, e.to_string())
     }

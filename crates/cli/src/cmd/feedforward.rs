@@ -6,9 +6,10 @@
 //! 21, order 2), blended onto the goal over the model's goal blend (the arm's, from its
 //! profile), and checked against the joint limits recorded in the model file (or `--urdf`'s). An output in which more than
 //! `--max-clamp` of the values had to be clamped is refused unless `--allow-clamp` is given.
-//! `--raw` skips the filter, the goal blend and the limit check, and says so.
+//! `--raw` skips the filter, the goal blend and the clamping, and says so; a raw command
+//! outside the joint limits is refused, since nothing Foresight writes for a robot leaves them.
 
-use deploy::{commands_raw, feedforward, DeployError, ModelFile, Net};
+use deploy::{check_limits, commands_raw, feedforward, DeployError, ModelFile, Net};
 use record::RecordError;
 use robot::JointLimit;
 use std::path::PathBuf;
@@ -34,7 +35,8 @@ pub struct Args {
     /// Tip link of the chain in --urdf.
     #[arg(long)]
     tip: Option<String>,
-    /// Raw model output: no Savitzky–Golay filter, no goal blend, no limit check.
+    /// Raw model output: no Savitzky–Golay filter, no goal blend, no clamping (a value outside
+    /// the joint limits is refused).
     #[arg(long)]
     raw: bool,
     /// Write the output even when more than --max-clamp of the values were clamped.
@@ -104,9 +106,12 @@ pub fn run(args: &Args) -> Result<(), FeedforwardCmdError> {
     let desired = traj::csv::read(&args.input)?;
     let cmd = if args.raw {
         eprintln!(
-            "feedforward: --raw: Savitzky-Golay filter, goal blend and joint-limit check skipped"
+            "feedforward: --raw: no Savitzky-Golay filter, no goal blend and no clamping; a \
+             value outside the joint limits is refused"
         );
-        commands_raw(&net, &mut net.workspace(), &desired.traj)?
+        let cmd = commands_raw(&net, &mut net.workspace(), &desired.traj)?;
+        check_limits(&cmd, &limits(args, &model)?)?;
+        cmd
     } else {
         let (cmd, report) = feedforward(&net, &desired.traj, &limits(args, &model)?)?;
         eprintln!(
