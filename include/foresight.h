@@ -111,7 +111,8 @@ int32_t fs_model_limit(const struct FsModel *model, size_t joint, struct FsJoint
 // `cmd_vel` receive the commands in the same layout. Unless `raw`, the commands are smoothed
 // (Savitzky–Golay), blended onto the goal and clamped into the model's joint limits, and
 // `*clamped` (when not NULL) receives the number of clamped values; `raw` gives the network's
-// output alone (`*clamped` = 0). Allocates: call it outside a real-time loop.
+// output alone (`*clamped` = 0), not clamped but refused with `FS_ERR_INVALID` when a value
+// lies outside the joint limits. Allocates: call it outside a real-time loop.
 //
 // # Safety
 // `model` is NULL or a live model; each buffer is NULL or holds `samples` × N values;

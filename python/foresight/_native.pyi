@@ -24,7 +24,7 @@ class ClampReport(TypedDict):
     vel_clamped: list[int]  # per joint: velocities clamped into ±velocity (or zeroed at a bound)
     acc_clamped: list[int]  # per joint: accelerations clamped into ±acceleration
     filter_window: int  # Savitzky–Golay window used (samples); 0 when not filtered
-    checked: bool  # whether the limit check ran (False for raw=True)
+    checked: bool  # whether the commands were clamped into the limits (False for raw=True)
     total: int  # all clamped values
 
 class Model:
@@ -68,8 +68,9 @@ class Model:
         commands are smoothed (Savitzky–Golay, window 21, order 2), blended onto the goal over
         the model's goal blend (Baxter: 0.9 × (final deceleration − 0.5 s), 0.1 to 1.5 s;
         Sawyer: 0.25 s) and clamped into the model's joint limits; ``raw=True`` gives the
-        network's output alone. Raises ValueError for a forward model, wrong shapes or a
-        non-finite value.
+        network's output alone, not clamped (as ``--raw``). Raises ValueError for a forward
+        model, wrong shapes, a non-finite value, or (``raw=True``) a command outside the joint
+        limits.
         """
     def stream(self) -> Stream:
         """A stepper at rest streaming this model's commands (ValueError for a forward model)."""

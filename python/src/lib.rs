@@ -9,8 +9,8 @@
 //! `ValueError`. The numerical work runs with the interpreter released (`Python::detach`).
 
 use deploy::{
-    commands_raw, feedforward, fill_window, ClampReport, DeployError, ModelFile, Net, Sample,
-    StepFault, Stepper,
+    check_limits, commands_raw, feedforward, fill_window, ClampReport, DeployError, ModelFile, Net,
+    Sample, StepFault, Stepper,
 };
 use nalgebra::DMatrix;
 use numpy::ndarray::ArrayView2;
@@ -170,6 +170,7 @@ impl Model {
             .detach(|| {
                 if raw {
                     let cmd = commands_raw(&self.net, &mut self.net.workspace(), &desired)?;
+                    check_limits(&cmd, &self.file.robot.limits)?;
                     let zeros = vec![0; n];
                     let report = ClampReport {
                         joints: self.file.joints.clone(),

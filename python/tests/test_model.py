@@ -47,6 +47,24 @@ def test_feedforward_gives_the_commands_numbers_bit_for_bit(cli, model_path, tmp
         assert report["checked"] is True and report["joints"] == m.joints
 
 
+def test_raw_commands_outside_the_joint_limits_are_refused_as_by_the_command(cli, model_path, tmp_path):
+    pos, vel, acc = desired()
+    m = foresight.Model(model_path)
+    s0 = m.limits[0]
+    # Past s0's upper bound from the middle of the motion on: the model keeps tracking it.
+    pos[40:, 0] = s0["upper"] + 0.2
+    vel[40:, 0] = acc[40:, 0] = 0.0
+    with pytest.raises(ValueError, match=r"position of joint `left_s0` at sample \d+ is .* outside its limits"):
+        m.feedforward(pos, vel, acc, raw=True)
+    src, out = tmp_path / "desired.csv", tmp_path / "commands.csv"
+    write_csv(src, m.joints, pos, vel, acc)
+    p = run(cli, "feedforward", "--raw", "--model", model_path, "--in", src, "--out", out, check=False)
+    assert p.returncode != 0 and "outside its limits" in p.stderr and not out.exists()
+    # Clamped (not raw), the same input gives commands inside the limits.
+    cp, _, report = m.feedforward(pos, vel, acc)
+    assert report["total"] > 0 and cp[:, 0].max() <= s0["upper"]
+
+
 def test_non_contiguous_and_float_views_give_the_same_numbers(model_path):
     pos, vel, acc = desired()
     m = foresight.Model(model_path)

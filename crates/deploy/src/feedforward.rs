@@ -118,7 +118,8 @@ pub struct ClampReport {
     pub acc_clamped: Vec<usize>,
     /// Savitzky–Golay window used (samples); 0 when not filtered.
     pub filter_window: usize,
-    /// Whether the limit check ran (false for raw output).
+    /// Whether the commands were clamped into the limits (false for raw output, which is
+    /// refused by [`check_limits`] instead when a value lies outside them).
     pub checked: bool,
 }
 

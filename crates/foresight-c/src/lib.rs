@@ -27,7 +27,10 @@
 //! would otherwise be built for every crate that links `deploy` (the trainer, the evaluation,
 //! the CLI), and `deploy` itself stays free of `unsafe`.
 
-use deploy::{commands_raw, feedforward, DeployError, ModelFile, Net, Sample, StepFault, Stepper};
+use deploy::{
+    check_limits, commands_raw, feedforward, DeployError, ModelFile, Net, Sample, StepFault,
+    Stepper,
+};
 use nalgebra::DMatrix;
 use std::cell::{Cell, RefCell};
 use std::ffi::{c_char, CStr, CString};
@@ -345,7 +348,8 @@ pub unsafe extern "C" fn fs_model_limit(
 /// `cmd_vel` receive the commands in the same layout. Unless `raw`, the commands are smoothed
 /// (Savitzky–Golay), blended onto the goal and clamped into the model's joint limits, and
 /// `*clamped` (when not NULL) receives the number of clamped values; `raw` gives the network's
-/// output alone (`*clamped` = 0). Allocates: call it outside a real-time loop.
+/// output alone (`*clamped` = 0), not clamped but refused with `FS_ERR_INVALID` when a value
+/// lies outside the joint limits. Allocates: call it outside a real-time loop.
 ///
 /// # Safety
 /// `model` is NULL or a live model; each buffer is NULL or holds `samples` × N values;
@@ -394,7 +398,9 @@ pub unsafe extern "C" fn fs_feedforward(
             acc: matrix(a),
         };
         let (cmd, total) = if raw {
-            (commands_raw(&m.net, &mut m.net.workspace(), &desired)?, 0)
+            let cmd = commands_raw(&m.net, &mut m.net.workspace(), &desired)?;
+            check_limits(&cmd, &m.file.robot.limits)?;
+            (cmd, 0)
         } else {
             let (cmd, report) = feedforward(&m.net, &desired, &m.file.robot.limits)?;
             (cmd, report.total())

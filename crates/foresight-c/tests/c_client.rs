@@ -15,10 +15,11 @@ fn library_dir() -> PathBuf {
     exe.parent().expect("deps folder").to_path_buf()
 }
 
-/// A smooth desired trajectory over 7 joints that swings past the test model's limits.
-fn desired(t_len: usize) -> Trajectory {
+/// A smooth desired trajectory over 7 joints of amplitude `amp` (rad) at 4 rad/s: 2.1 swings
+/// past the test model's limits (±2 rad, 1.5 rad/s), 0.2 stays well inside them.
+fn desired(t_len: usize, amp: f64) -> Trajectory {
     let s = |t: usize, j: usize| 0.2 * t as f64 + 0.9 * j as f64;
-    let (amp, w) = (2.1, 4.0);
+    let w = 4.0;
     Trajectory {
         dt: 0.05,
         joints: (0..7).map(|j| format!("j{j}")).collect(),
@@ -34,11 +35,15 @@ fn rows(m: &DMatrix<f64>) -> Vec<f64> {
         .collect()
 }
 
-/// The data file `client.c` reads (its header comment gives the layout).
-fn data(d: &Trajectory, m: &deploy::ModelFile) -> Vec<u8> {
+/// The data file `client.c` reads (its header comment gives the layout): `d` swings past the
+/// limits, `tame` stays inside them (raw commands are refused outside the limits).
+fn data(d: &Trajectory, tame: &Trajectory, m: &deploy::ModelFile) -> Vec<u8> {
     let net = Net::new(m).unwrap();
     let (ff, report) = feedforward(&net, d, &m.robot.limits).unwrap();
-    let raw = commands_raw(&net, &mut net.workspace(), d).unwrap();
+    let raw = commands_raw(&net, &mut net.workspace(), tame).unwrap();
+    deploy::check_limits(&raw, &m.robot.limits).expect("tame raw commands within the limits");
+    let swung = commands_raw(&net, &mut net.workspace(), d).unwrap();
+    assert!(deploy::check_limits(&swung, &m.robot.limits).is_err());
     let mut stepper = Stepper::from_model(m).unwrap();
     let (mut steps, mut clamped) = (Vec::new(), 0);
     let mut w = vec![0.0; 42];
@@ -60,6 +65,9 @@ fn data(d: &Trajectory, m: &deploy::ModelFile) -> Vec<u8> {
         rows(&ff.pos),
         rows(&ff.vel),
         vec![report.total() as f64],
+        rows(&tame.pos),
+        rows(&tame.vel),
+        rows(&tame.acc),
         rows(&raw.pos),
         rows(&raw.vel),
         steps,
@@ -82,7 +90,11 @@ fn a_c_program_gets_the_rust_numbers() {
     );
     model.save(&model_path).unwrap();
     testing::model(Arch::Fin, 7, 1).save(&fin_path).unwrap();
-    std::fs::write(&data_path, data(&desired(60), &model)).unwrap();
+    std::fs::write(
+        &data_path,
+        data(&desired(60, 2.1), &desired(60, 0.2), &model),
+    )
+    .unwrap();
 
     let here = Path::new(env!("CARGO_MANIFEST_DIR"));
     let lib = library_dir();

@@ -5,8 +5,10 @@
  *
  * Usage: client MODEL FORWARD_MODEL DATA
  * DATA: uint64 T, uint64 N, then doubles: pos, vel, acc (T x N each), feed-forward cmd_pos,
- * cmd_vel (T x N each), its clamp count, raw cmd_pos, raw cmd_vel (T x N each), the streamed
- * commands ((T - 1) x 2N), their clamp count. */
+ * cmd_vel (T x N each), its clamp count, a second desired pos, vel, acc inside the joint
+ * limits and its raw cmd_pos, raw cmd_vel (T x N each), the streamed commands ((T - 1) x 2N),
+ * their clamp count. The first trajectory swings past the limits: its raw commands are
+ * refused. */
 
 #include "foresight.h"
 
@@ -60,6 +62,7 @@ int main(int argc, char **argv) {
     size_t t_len = (size_t)dims[0], n = (size_t)dims[1], tn = t_len * n;
     double *pos = take(f, tn), *vel = take(f, tn), *acc = take(f, tn);
     double *ff_pos = take(f, tn), *ff_vel = take(f, tn), *ff_clamped = take(f, 1);
+    double *tame_pos = take(f, tn), *tame_vel = take(f, tn), *tame_acc = take(f, tn);
     double *raw_pos = take(f, tn), *raw_vel = take(f, tn);
     double *steps = take(f, (t_len - 1) * 2 * n), *step_clamped = take(f, 1);
     fclose(f);
@@ -84,7 +87,11 @@ int main(int argc, char **argv) {
           "feedforward");
     CHECK(same(cmd_pos, ff_pos, tn) && same(cmd_vel, ff_vel, tn), "feedforward commands");
     CHECK((double)clamped == ff_clamped[0] && clamped > 0, "feedforward clamp count");
-    CHECK(fs_feedforward(model, t_len, pos, vel, acc, true, cmd_pos, cmd_vel, &clamped) == FS_OK,
+    CHECK(fs_feedforward(model, t_len, pos, vel, acc, true, cmd_pos, cmd_vel, &clamped) ==
+                  FS_ERR_INVALID && says("outside its limits"),
+          "raw commands outside the limits refused");
+    CHECK(fs_feedforward(model, t_len, tame_pos, tame_vel, tame_acc, true, cmd_pos, cmd_vel,
+                         &clamped) == FS_OK,
           "raw feedforward");
     CHECK(same(cmd_pos, raw_pos, tn) && same(cmd_vel, raw_vel, tn) && clamped == 0,
           "raw commands");
@@ -154,7 +161,8 @@ int main(int argc, char **argv) {
     fs_stepper_free(NULL);
     printf("c client: %d passed, %d failed\n", checks - failures, failures);
     free(pos), free(vel), free(acc), free(ff_pos), free(ff_vel), free(ff_clamped);
-    free(raw_pos), free(raw_vel), free(steps), free(step_clamped);
+    free(tame_pos), free(tame_vel), free(tame_acc), free(raw_pos), free(raw_vel);
+    free(steps), free(step_clamped);
     free(cmd_pos), free(cmd_vel), free(window), free(cmd);
     return failures == 0 ? 0 : 1;
 }
