@@ -72,6 +72,18 @@ class Model:
         model, wrong shapes, a non-finite value, or (``raw=True``) a command outside the joint
         limits.
         """
+    def clamp(
+        self,
+        pos: npt.NDArray[np.float64],
+        vel: npt.NDArray[np.float64],
+        acc: npt.NDArray[np.float64],
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], ClampReport]:
+        """Commands ``pos`` (rad), ``vel`` (rad/s), ``acc`` (rad/s²), each (T, N) in ``joints``
+        order, clamped into the model's joint limits by :meth:`feedforward`'s own rule (a
+        position on a bound keeps no velocity pointing further out); for commands reshaped
+        after feed-forward, such as ones resampled onto other times. Returns the clamped copies
+        and the clamp report. Raises ValueError for wrong shapes or a non-finite value.
+        """
     def stream(self) -> Stream:
         """A stepper at rest streaming this model's commands (ValueError for a forward model)."""
 

@@ -18,6 +18,12 @@ positions and velocities, linear through positions alone; past the last point th
 at rest (so where the last time is not on the grid, the goal blend of feed-forward ends up to
 one ``dt`` after it). The commands are then evaluated back at the caller's times: positions by
 the cubic through the commanded positions and velocities, velocities linearly.
+
+The cubic can overshoot a bound between two commands that sit near it, and the accelerations
+passed on are the desired ones, so the model joints' positions, velocities and accelerations
+are clamped into the model's joint limits last, by feed-forward's own rule
+(:meth:`Model.clamp`); those clamps are added to the report. With ``raw=True`` nothing is
+clamped: a value outside the limits is a ValueError, as in :meth:`Model.feedforward`.
 """
 
 from __future__ import annotations
@@ -138,6 +144,22 @@ def _matrix(points: Sequence[Any], name: str, m: int) -> Optional[np.ndarray]:
     return a
 
 
+def _clamp(model: Model, pos, vel, acc, cols, report: dict, raw: bool) -> None:
+    """Clamps the model joints' columns of ``pos``, ``vel``, ``acc`` in place into the joint
+    limits and adds the clamps to ``report``; with ``raw``, refuses any value outside them."""
+    p, v, a, fixed = model.clamp(*(np.ascontiguousarray(x[:, cols]) for x in (pos, vel, acc)))
+    if raw and fixed["total"]:
+        j = next(i for i in range(len(cols)) if fixed["pos_clamped"][i] + fixed["vel_clamped"][i] + fixed["acc_clamped"][i])
+        raise ValueError(
+            f"raw commands leave the joint limits of {model.joints[j]!r} at the trajectory's "
+            f"times ({fixed['total']} values); use raw=False to clamp them"
+        )
+    pos[:, cols], vel[:, cols], acc[:, cols] = p, v, a
+    for key in ("pos_clamped", "vel_clamped", "acc_clamped"):
+        report[key] = [x + y for x, y in zip(report[key], fixed[key])]
+    report["total"] += fixed["total"]
+
+
 def rewrite_trajectory(
     model: Model,
     points: Sequence[Any],
@@ -157,8 +179,10 @@ def rewrite_trajectory(
     Returns ``(points, report)``: dicts with ``positions`` (rad), ``velocities`` (rad/s),
     ``accelerations`` (rad/s², the desired ones) in ``joint_names`` order and
     ``time_from_start`` as ``{"sec", "nanosec"}``; and the clamp report of
-    :meth:`Model.feedforward` with ``resampled`` added. Raises ValueError for a point list the
-    model cannot take (fewer than two points, times not increasing, a model joint missing).
+    :meth:`Model.feedforward` with ``resampled`` added and the final clamps (module docs)
+    counted in. Raises ValueError for a point list the model cannot take (fewer than two
+    points, times not increasing, a model joint missing), and with ``raw`` for a value outside
+    the joint limits.
     """
     names = list(joint_names)
     if len(points) < 2:
@@ -206,6 +230,7 @@ def rewrite_trajectory(
         s = np.clip((times - grid[k]) / dt, 0.0, 1.0)[:, None]
         out_p[:, cols] = p
         out_v[:, cols] = cmd_vel[k] + s * (cmd_vel[k + 1] - cmd_vel[k])
+    _clamp(model, out_p, out_v, out_a, cols, report, raw)
     result = [
         {
             "positions": out_p[i].tolist(),

@@ -9,8 +9,8 @@
 //! `ValueError`. The numerical work runs with the interpreter released (`Python::detach`).
 
 use deploy::{
-    check_limits, commands_raw, feedforward, fill_window, ClampReport, DeployError, ModelFile, Net,
-    Sample, StepFault, Stepper,
+    check_limits, clamp, commands_raw, feedforward, fill_window, ClampReport, DeployError,
+    ModelFile, Net, Sample, StepFault, Stepper,
 };
 use nalgebra::DMatrix;
 use numpy::ndarray::ArrayView2;
@@ -57,6 +57,39 @@ fn report_dict<'py>(py: Python<'py>, r: &ClampReport) -> PyResult<Bound<'py, PyD
 struct Model {
     file: ModelFile,
     net: Net,
+}
+
+impl Model {
+    /// `pos`, `vel`, `acc` of equal shape (T, N) as a trajectory on the model's joints and dt.
+    fn trajectory(
+        &self,
+        pos: &PyReadonlyArray2<'_, f64>,
+        vel: &PyReadonlyArray2<'_, f64>,
+        acc: &PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<Trajectory> {
+        let n = self.file.joints.len();
+        let (p, v, a) = (pos.as_array(), vel.as_array(), acc.as_array());
+        if v.dim() != p.dim() || a.dim() != p.dim() {
+            return Err(PyValueError::new_err(format!(
+                "pos, vel and acc have shapes {:?}, {:?} and {:?}; they must be equal",
+                p.dim(),
+                v.dim(),
+                a.dim()
+            )));
+        }
+        Ok(Trajectory {
+            dt: self.file.dt,
+            joints: self.file.joints.clone(),
+            pos: matrix("pos", p, n)?,
+            vel: matrix("vel", v, n)?,
+            acc: matrix("acc", a, n)?,
+        })
+    }
+}
+
+/// A matrix as a (rows, columns) numpy array.
+fn rows(m: &DMatrix<f64>) -> numpy::ndarray::Array2<f64> {
+    numpy::ndarray::Array2::from_shape_fn((m.nrows(), m.ncols()), |(t, j)| m[(t, j)])
 }
 
 /// A (T, N) array as a matrix, or a `ValueError` naming the argument and the shapes.
@@ -150,22 +183,7 @@ impl Model {
         Bound<'py, PyDict>,
     )> {
         let n = self.file.joints.len();
-        let (p, v, a) = (pos.as_array(), vel.as_array(), acc.as_array());
-        if v.dim() != p.dim() || a.dim() != p.dim() {
-            return Err(PyValueError::new_err(format!(
-                "pos, vel and acc have shapes {:?}, {:?} and {:?}; they must be equal",
-                p.dim(),
-                v.dim(),
-                a.dim()
-            )));
-        }
-        let desired = Trajectory {
-            dt: self.file.dt,
-            joints: self.file.joints.clone(),
-            pos: matrix("pos", p, n)?,
-            vel: matrix("vel", v, n)?,
-            acc: matrix("acc", a, n)?,
-        };
+        let desired = self.trajectory(&pos, &vel, &acc)?;
         let (cmd, report) = py
             .detach(|| {
                 if raw {
@@ -186,12 +204,34 @@ impl Model {
                 }
             })
             .map_err(py_err)?;
-        let rows = |m: &DMatrix<f64>| {
-            numpy::ndarray::Array2::from_shape_fn((m.nrows(), m.ncols()), |(t, j)| m[(t, j)])
-        };
         Ok((
             rows(&cmd.pos).into_pyarray(py),
             rows(&cmd.vel).into_pyarray(py),
+            report_dict(py, &report)?,
+        ))
+    }
+
+    /// Commands clamped into the model's joint limits by `feedforward`'s own rule, for
+    /// commands reshaped afterwards (e.g. resampled onto other times).
+    #[allow(clippy::type_complexity)]
+    fn clamp<'py>(
+        &self,
+        py: Python<'py>,
+        pos: PyReadonlyArray2<'py, f64>,
+        vel: PyReadonlyArray2<'py, f64>,
+        acc: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyDict>,
+    )> {
+        let mut cmd = self.trajectory(&pos, &vel, &acc)?;
+        let report = clamp(&mut cmd, &self.file.robot.limits).map_err(py_err)?;
+        Ok((
+            rows(&cmd.pos).into_pyarray(py),
+            rows(&cmd.vel).into_pyarray(py),
+            rows(&cmd.acc).into_pyarray(py),
             report_dict(py, &report)?,
         ))
     }

@@ -207,31 +207,21 @@ pub fn commands_raw(
     Ok(cmd)
 }
 
-/// Commands for `desired`: model, Savitzky–Golay smoothing of the correction, goal blend,
-/// then the limit check.
-pub fn feedforward(
-    net: &Net,
-    desired: &Trajectory,
-    limits: &[JointLimit],
-) -> Result<(Trajectory, ClampReport), DeployError> {
-    check_limit_count(limits, desired.dof())?;
-    let mut ws = net.workspace();
-    let mut cmd = commands_raw(net, &mut ws, desired)?;
+/// Clamps every command of `cmd` into `limits` (one per joint), as [`feedforward`] does last:
+/// positions and velocities by [`crate::clamp_command`]'s rule, accelerations into
+/// ±acceleration where the limit has one, each clamp counted in the report (`filter_window`
+/// 0). Also for commands reshaped after feed-forward, such as ones resampled onto other
+/// times, whose interpolation can overshoot a bound between samples. A non-finite value is an
+/// error, never an output (an infinite value survives an infinite bound).
+pub fn clamp(cmd: &mut Trajectory, limits: &[JointLimit]) -> Result<ClampReport, DeployError> {
+    check_limit_count(limits, cmd.dof())?;
     let (t_len, n) = (cmd.len(), cmd.dof());
-    let w = filter_window(t_len);
-    if w > 0 {
-        let sg = SavGol::new(w, SAVGOL_ORDER)?;
-        for (m, d) in [(&mut cmd.pos, &desired.pos), (&mut cmd.vel, &desired.vel)] {
-            *m = d + sg.apply_columns(&(&*m - d))?;
-        }
-    }
-    blend_goal(&mut cmd, desired, net.goal_blend());
     let mut report = ClampReport {
         joints: cmd.joints.clone(),
         pos_clamped: vec![0; n],
         vel_clamped: vec![0; n],
         acc_clamped: vec![0; n],
-        filter_window: w,
+        filter_window: 0,
         checked: true,
     };
     for (j, l) in limits.iter().enumerate() {
@@ -251,8 +241,6 @@ pub fn feedforward(
             }
         }
     }
-    // Wild inputs can overflow inside the filter (a sum of values near f64::MAX); such a
-    // command is an error, never an output (an infinite value survives an infinite bound).
     for (what, m) in [
         ("command pos", &cmd.pos),
         ("command vel", &cmd.vel),
@@ -266,5 +254,29 @@ pub fn feedforward(
             });
         }
     }
+    Ok(report)
+}
+
+/// Commands for `desired`: model, Savitzky–Golay smoothing of the correction, goal blend,
+/// then the limit check ([`clamp`]). Wild inputs can overflow inside the filter (a sum of
+/// values near f64::MAX); such a command is an error, never an output.
+pub fn feedforward(
+    net: &Net,
+    desired: &Trajectory,
+    limits: &[JointLimit],
+) -> Result<(Trajectory, ClampReport), DeployError> {
+    check_limit_count(limits, desired.dof())?;
+    let mut ws = net.workspace();
+    let mut cmd = commands_raw(net, &mut ws, desired)?;
+    let w = filter_window(cmd.len());
+    if w > 0 {
+        let sg = SavGol::new(w, SAVGOL_ORDER)?;
+        for (m, d) in [(&mut cmd.pos, &desired.pos), (&mut cmd.vel, &desired.vel)] {
+            *m = d + sg.apply_columns(&(&*m - d))?;
+        }
+    }
+    blend_goal(&mut cmd, desired, net.goal_blend());
+    let mut report = clamp(&mut cmd, limits)?;
+    report.filter_window = w;
     Ok((cmd, report))
 }

@@ -27,7 +27,7 @@ pub mod window;
 
 pub use arch::{Arch, Init, Layout, Spec};
 pub use error::DeployError;
-pub use feedforward::{check_limits, commands_raw, feedforward, ClampReport};
+pub use feedforward::{check_limits, clamp, commands_raw, feedforward, ClampReport};
 pub use model_file::{ModelFile, RobotInfo, TrainInfo, MODEL_VERSION};
 pub use net::{Net, StepFault, Workspace};
 pub use norm::Norm;
