@@ -24,7 +24,7 @@ class ClampReport(TypedDict):
     vel_clamped: list[int]  # per joint: velocities clamped into ±velocity (or zeroed at a bound)
     acc_clamped: list[int]  # per joint: accelerations clamped into ±acceleration
     filter_window: int  # Savitzky–Golay window used (samples); 0 when not filtered
-    checked: bool  # whether the commands were clamped into the limits (False for raw=True)
+    checked: bool  # whether the commands were clamped (False for raw=True: not clamped, refused outside the limits)
     total: int  # all clamped values
 
 class Model:
@@ -83,6 +83,16 @@ class Model:
         position on a bound keeps no velocity pointing further out); for commands reshaped
         after feed-forward, such as ones resampled onto other times. Returns the clamped copies
         and the clamp report. Raises ValueError for wrong shapes or a non-finite value.
+        """
+    def check_limits(
+        self,
+        pos: npt.NDArray[np.float64],
+        vel: npt.NDArray[np.float64],
+        acc: npt.NDArray[np.float64],
+    ) -> None:
+        """Raises ValueError (naming the joint, the sample, the quantity, the value and the
+        bounds) if a command lies outside the model's joint limits by :meth:`clamp`'s rule, or
+        is not finite; for commands sent unclamped.
         """
     def stream(self) -> Stream:
         """A stepper at rest streaming this model's commands (ValueError for a forward model)."""

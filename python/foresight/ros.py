@@ -21,9 +21,12 @@ the cubic through the commanded positions and velocities, velocities linearly.
 
 The cubic can overshoot a bound between two commands that sit near it, and the accelerations
 passed on are the desired ones, so the model joints' positions, velocities and accelerations
-are clamped into the model's joint limits last, by feed-forward's own rule
-(:meth:`Model.clamp`); those clamps are added to the report. With ``raw=True`` nothing is
-clamped: a value outside the limits is a ValueError, as in :meth:`Model.feedforward`.
+in the returned points are clamped into the model's joint limits last, by feed-forward's own
+rule (:meth:`Model.clamp`), and the values that pass changed are counted in the report as
+``final_clamped``, apart from feed-forward's own counts on the model grid (an acceleration
+beyond its limit is counted in both). With ``raw=True`` nothing is clamped: a value outside
+the limits is a ValueError (:meth:`Model.check_limits`, naming the point), as in
+:meth:`Model.feedforward`.
 """
 
 from __future__ import annotations
@@ -145,19 +148,17 @@ def _matrix(points: Sequence[Any], name: str, m: int) -> Optional[np.ndarray]:
 
 
 def _clamp(model: Model, pos, vel, acc, cols, report: dict, raw: bool) -> None:
-    """Clamps the model joints' columns of ``pos``, ``vel``, ``acc`` in place into the joint
-    limits and adds the clamps to ``report``; with ``raw``, refuses any value outside them."""
-    p, v, a, fixed = model.clamp(*(np.ascontiguousarray(x[:, cols]) for x in (pos, vel, acc)))
-    if raw and fixed["total"]:
-        j = next(i for i in range(len(cols)) if fixed["pos_clamped"][i] + fixed["vel_clamped"][i] + fixed["acc_clamped"][i])
-        raise ValueError(
-            f"raw commands leave the joint limits of {model.joints[j]!r} at the trajectory's "
-            f"times ({fixed['total']} values); use raw=False to clamp them"
-        )
+    """The last pass over the returned points (module docs): clamps the model joints' columns
+    of ``pos``, ``vel``, ``acc`` in place into the joint limits and counts the values changed
+    as ``report["final_clamped"]``; with ``raw``, refuses any value outside them instead."""
+    model_cols = [np.ascontiguousarray(x[:, cols]) for x in (pos, vel, acc)]
+    if raw:
+        model.check_limits(*model_cols)
+        report["final_clamped"] = 0
+        return
+    p, v, a, fixed = model.clamp(*model_cols)
     pos[:, cols], vel[:, cols], acc[:, cols] = p, v, a
-    for key in ("pos_clamped", "vel_clamped", "acc_clamped"):
-        report[key] = [x + y for x, y in zip(report[key], fixed[key])]
-    report["total"] += fixed["total"]
+    report["final_clamped"] = fixed["total"]
 
 
 def rewrite_trajectory(
@@ -177,10 +178,10 @@ def rewrite_trajectory(
     ``model.dt`` seconds instead of one per input point.
 
     Returns ``(points, report)``: dicts with ``positions`` (rad), ``velocities`` (rad/s),
-    ``accelerations`` (rad/s², the desired ones) in ``joint_names`` order and
-    ``time_from_start`` as ``{"sec", "nanosec"}``; and the clamp report of
-    :meth:`Model.feedforward` with ``resampled`` added and the final clamps (module docs)
-    counted in. Raises ValueError for a point list the model cannot take (fewer than two
+    ``accelerations`` (rad/s², the desired ones, clamped where the model knows an acceleration
+    limit) in ``joint_names`` order and ``time_from_start`` as ``{"sec", "nanosec"}``; and the
+    clamp report of :meth:`Model.feedforward` with ``resampled`` and ``final_clamped`` (module
+    docs) added. Raises ValueError for a point list the model cannot take (fewer than two
     points, times not increasing, a model joint missing), and with ``raw`` for a value outside
     the joint limits.
     """

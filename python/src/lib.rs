@@ -2,9 +2,11 @@
 //! `foresight` re-exports [`Model`], [`Stream`] and [`window`] and adds the ROS helper in
 //! pure Python (`foresight/ros.py`); the stubs are in `foresight/_native.pyi`.
 //!
-//! [`Model::feedforward`] calls `deploy::feedforward` (or `deploy::commands_raw` for
-//! `raw=True`), the functions `foresight feedforward` calls, so it gives the command's numbers
-//! bit for bit. Errors become Python exceptions with the command's message: a missing file
+//! [`Model::feedforward`] calls `deploy::feedforward` (or `deploy::commands_raw` and
+//! `deploy::check_limits` for `raw=True`, which refuses a command outside the joint limits),
+//! the functions `foresight feedforward` calls, so it gives the command's numbers bit for bit.
+//! [`Model::clamp`] and [`Model::check_limits`] apply the same limit rule to commands
+//! reshaped afterwards (the ROS helper's resampling). Errors become Python exceptions with the command's message: a missing file
 //! `FileNotFoundError`, an unreadable one `PermissionError` or `OSError`, anything else
 //! `ValueError`. The numerical work runs with the interpreter released (`Python::detach`).
 
@@ -227,13 +229,30 @@ impl Model {
         Bound<'py, PyDict>,
     )> {
         let mut cmd = self.trajectory(&pos, &vel, &acc)?;
-        let report = clamp(&mut cmd, &self.file.robot.limits).map_err(py_err)?;
+        let report = py
+            .detach(|| clamp(&mut cmd, &self.file.robot.limits))
+            .map_err(py_err)?;
         Ok((
             rows(&cmd.pos).into_pyarray(py),
             rows(&cmd.vel).into_pyarray(py),
             rows(&cmd.acc).into_pyarray(py),
             report_dict(py, &report)?,
         ))
+    }
+
+    /// Refuses commands outside the model's joint limits (`deploy::check_limits`: the error
+    /// names the joint, the sample, the quantity, the value and the bounds), for commands that
+    /// are to be sent unclamped.
+    fn check_limits(
+        &self,
+        py: Python<'_>,
+        pos: PyReadonlyArray2<'_, f64>,
+        vel: PyReadonlyArray2<'_, f64>,
+        acc: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<()> {
+        let cmd = self.trajectory(&pos, &vel, &acc)?;
+        py.detach(|| check_limits(&cmd, &self.file.robot.limits))
+            .map_err(py_err)
     }
 
     /// A stepper at rest that streams commands one window at a time.

@@ -65,6 +65,40 @@ def test_raw_commands_outside_the_joint_limits_are_refused_as_by_the_command(cli
     assert report["total"] > 0 and cp[:, 0].max() <= s0["upper"]
 
 
+def test_check_limits_refuses_exactly_what_clamp_changes(model_path):
+    """Random commands around the joint limits (some exactly on a bound, with velocities
+    pointing in or out): Model.check_limits raises exactly when Model.clamp changes a value,
+    and what clamp returns lies within the limits by the rule written out here."""
+    m = foresight.Model(model_path)
+    lo = np.array([lim["lower"] for lim in m.limits])
+    hi = np.array([lim["upper"] for lim in m.limits])
+    vmax = np.array([lim["velocity"] for lim in m.limits])
+    rng = np.random.default_rng(7)
+    refused = 0
+    for _ in range(200):
+        t = int(rng.integers(1, 6))
+        pos = rng.uniform(lo - 0.01, hi + 0.01, size=(t, 7))
+        on = rng.random((t, 7)) < 0.2
+        pos[on] = np.where(rng.random(on.sum()) < 0.5, lo[on.nonzero()[1]], hi[on.nonzero()[1]])
+        if rng.random() < 0.5:
+            pos = np.clip(pos, lo, hi)
+        vel = rng.uniform(-1.05, 1.05, size=(t, 7)) * vmax
+        acc = np.zeros((t, 7))
+        p, v, a, report = m.clamp(pos, vel, acc)
+        outward = ((p >= hi) & (v > 0)) | ((p <= lo) & (v < 0))
+        assert np.all((lo <= p) & (p <= hi) & (np.abs(v) <= vmax) & ~outward)
+        changed = not (np.array_equal(p, pos) and np.array_equal(v, vel))
+        assert changed == (report["total"] > 0)
+        try:
+            m.check_limits(pos, vel, acc)
+            assert not changed
+        except ValueError as e:
+            assert changed and "outside its limits" in str(e), e
+            refused += 1
+        m.check_limits(p, v, a)
+    assert 0 < refused < 200
+
+
 def test_non_contiguous_and_float_views_give_the_same_numbers(model_path):
     pos, vel, acc = desired()
     m = foresight.Model(model_path)

@@ -76,33 +76,39 @@ def test_other_times_are_resampled_there_and_back(model_path):
 
 
 def test_resampled_commands_never_leave_the_joint_limits(model_path):
-    """Moves that end on or past a joint's upper bound, at irregular times: the cubic back onto
-    those times overshoots the bound between commands, so the final clamp must catch it."""
+    """Moves that end near, on or past a joint's upper bound, at irregular times: the cubic back
+    onto those times overshoots the bound between commands, so the final clamp must catch it.
+    The joints come in another order with a joint the model does not know, which passes
+    through unchanged."""
     m = foresight.Model(model_path)
     rng = np.random.default_rng(0)
     q0 = np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0])
+    order = [3, 0, 6, 1, 5, 2, 4]
+    names = [m.joints[k] for k in order] + ["head_pan"]
     caught = 0
-    for _ in range(30):
+    for _ in range(40):
         times = np.unique(np.round(np.concatenate([[0.0, 4.0], rng.uniform(0.0, 4.0, 25)]), 4))
         j = rng.integers(0, 7)
         goal = q0.copy()
         goal[j] = m.limits[j]["upper"] + rng.uniform(-0.05, 0.1)
         s = np.clip(times / 2.0, 0.0, 1.0)[:, None]
         pos = q0 + (goal - q0) * s**3 * (10 - 15 * s + 6 * s**2)
-        pts = [{"positions": list(p), "time_from_start": float(t)} for p, t in zip(pos, times)]
-        out, report = ros.rewrite_trajectory(m, pts, m.joints)
-        got_p = np.array([p["positions"] for p in out])
-        got_v = np.array([p["velocities"] for p in out])
-        for k, lim in enumerate(m.limits):
-            assert lim["lower"] <= got_p[:, k].min() and got_p[:, k].max() <= lim["upper"]
-            assert np.abs(got_v[:, k]).max() <= lim["velocity"]
-        assert report["total"] == sum(report["pos_clamped"]) + sum(report["vel_clamped"]) + sum(report["acc_clamped"])
-        _, _, plain = m.feedforward(*ros.resample(times, pos, None, None, times[0] + m.dt * np.arange(int(np.ceil(times[-1] / m.dt - 1e-9)) + 1)))
-        caught += report["total"] > plain["total"]
-        if report["total"] > plain["total"]:
-            with pytest.raises(ValueError, match="outside its limits|raw commands leave the joint limits"):
-                ros.rewrite_trajectory(m, pts, m.joints, raw=True)
-    # The overshoot happens: some moves needed the final clamp beyond feed-forward's own.
+        msg = np.hstack([pos[:, order], np.full((len(times), 1), 0.25)])
+        pts = [{"positions": list(p), "time_from_start": float(t)} for p, t in zip(msg, times)]
+        out, report = ros.rewrite_trajectory(m, pts, names)
+        got = {k: np.array([p[k] for p in out]) for k in ("positions", "velocities", "accelerations")}
+        assert np.all(got["positions"][:, 7] == 0.25)
+        for c, k in enumerate(order):
+            lim = m.limits[k]
+            assert lim["lower"] <= got["positions"][:, c].min() and got["positions"][:, c].max() <= lim["upper"]
+            assert np.abs(got["velocities"][:, c]).max() <= lim["velocity"]
+            if lim.get("acceleration") is not None:
+                assert np.abs(got["accelerations"][:, c]).max() <= lim["acceleration"]
+        caught += report["final_clamped"] > 0
+        if report["final_clamped"] or report["total"]:
+            with pytest.raises(ValueError, match="outside its limits"):
+                ros.rewrite_trajectory(m, pts, names, raw=True)
+    # The overshoot happens: some moves needed the final clamp.
     assert caught > 0
 
 

@@ -78,7 +78,8 @@ pub enum DeployError {
         what: &'static str,
         /// The value.
         value: f64,
-        /// The limits.
+        /// The bounds that applied there (a velocity's upper bound is 0 where the position
+        /// sits on its upper bound, and likewise below).
         lo: f64,
         hi: f64,
     },

@@ -75,29 +75,35 @@ fn check_limit_count(limits: &[JointLimit], joints: usize) -> Result<(), DeployE
 }
 
 /// Refuses `cmd` if any position lies outside [lower, upper], any velocity outside
-/// ±velocity or any acceleration outside ±acceleration (where the limit has one) of its
-/// joint's limit, or any value is not finite, naming the first such value (joint by joint,
-/// then sample by sample): the check for commands that are to be written unclamped, such as
-/// [`commands_raw`]'s, which must still never leave the limits.
+/// ±velocity or pointing further out of a bound its position sits on (the rule of
+/// [`crate::clamp_command`], which zeroes such a velocity), any acceleration outside
+/// ±acceleration (where the limit has one), or any value is not finite. The error names the
+/// first such value, joint by joint and then sample by sample, with the bounds that applied
+/// there. The check for commands that are to be written unclamped, such as [`commands_raw`]'s,
+/// which must still never leave the limits.
 pub fn check_limits(cmd: &Trajectory, limits: &[JointLimit]) -> Result<(), DeployError> {
     check_limit_count(limits, cmd.dof())?;
     for (j, l) in limits.iter().enumerate() {
         let amax = l.acceleration.unwrap_or(f64::INFINITY);
-        for (what, m, lo, hi) in [
-            ("position", &cmd.pos, l.lower, l.upper),
-            ("velocity", &cmd.vel, -l.velocity, l.velocity),
-            ("acceleration", &cmd.acc, -amax, amax),
-        ] {
-            let bad = |t: &usize| !(m[(*t, j)].is_finite() && (lo..=hi).contains(&m[(*t, j)]));
-            if let Some(row) = (0..cmd.len()).find(bad) {
-                return Err(DeployError::OutsideLimits {
-                    joint: cmd.joints[j].clone(),
-                    row,
-                    what,
-                    value: m[(row, j)],
-                    lo,
-                    hi,
-                });
+        for row in 0..cmd.len() {
+            let p = cmd.pos[(row, j)];
+            let v_lo = if p <= l.lower { 0.0 } else { -l.velocity };
+            let v_hi = if p >= l.upper { 0.0 } else { l.velocity };
+            for (what, value, lo, hi) in [
+                ("position", p, l.lower, l.upper),
+                ("velocity", cmd.vel[(row, j)], v_lo, v_hi),
+                ("acceleration", cmd.acc[(row, j)], -amax, amax),
+            ] {
+                if !(value.is_finite() && (lo..=hi).contains(&value)) {
+                    return Err(DeployError::OutsideLimits {
+                        joint: cmd.joints[j].clone(),
+                        row,
+                        what,
+                        value,
+                        lo,
+                        hi,
+                    });
+                }
             }
         }
     }
@@ -118,8 +124,8 @@ pub struct ClampReport {
     pub acc_clamped: Vec<usize>,
     /// Savitzky–Golay window used (samples); 0 when not filtered.
     pub filter_window: usize,
-    /// Whether the commands were clamped into the limits (false for raw output, which is
-    /// refused by [`check_limits`] instead when a value lies outside them).
+    /// Whether the commands were clamped into the limits. False for raw output: not clamped,
+    /// but refused by [`check_limits`] when a value lies outside them.
     pub checked: bool,
 }
 

@@ -111,7 +111,10 @@ fn outside(cmd: &Trajectory, limits: &[JointLimit]) -> Option<String> {
             let (p, v, a) = (cmd.pos[(t, j)], cmd.vel[(t, j)], cmd.acc[(t, j)]);
             let acc_ok = l.acceleration.is_none_or(|amax| a.abs() <= amax);
             let ok = p.is_finite() && v.is_finite() && a.is_finite();
-            if !(ok && p >= l.lower && p <= l.upper && v.abs() <= l.velocity && acc_ok) {
+            // A position on a bound keeps no velocity pointing further out.
+            let outward = (p >= l.upper && v > 0.0) || (p <= l.lower && v < 0.0);
+            let vel_ok = v.abs() <= l.velocity && !outward;
+            if !(ok && p >= l.lower && p <= l.upper && vel_ok && acc_ok) {
                 return Some(format!(
                     "sample {t}, joint {j}: pos {p}, vel {v}, acc {a} (limit {l:?})"
                 ));
@@ -203,6 +206,19 @@ fn raw_commands_pass_the_limit_check_exactly_when_they_are_within_the_limits() {
                         !(value >= lo && value <= hi),
                         "{value} is within [{lo}, {hi}]"
                     );
+                    // The bounds named are the joint's, narrowed only for an outward velocity.
+                    let lim = &l[j];
+                    let named = match what {
+                        "position" => (lo, hi) == (lim.lower, lim.upper),
+                        "velocity" => {
+                            let p = cmd.pos[(row, j)];
+                            let v_lo = if p <= lim.lower { 0.0 } else { -lim.velocity };
+                            let v_hi = if p >= lim.upper { 0.0 } else { lim.velocity };
+                            (lo, hi) == (v_lo, v_hi)
+                        }
+                        _ => hi == lim.acceleration.unwrap_or(f64::INFINITY) && lo == -hi,
+                    };
+                    assert!(named, "{what}: [{lo}, {hi}] against {lim:?}");
                     assert!(outside(&cmd, l).is_some());
                     false
                 }

@@ -15,7 +15,8 @@ pub enum SimError {
         path: PathBuf,
         source: std::io::Error,
     },
-    /// A profile file is not valid TOML for a profile (unknown key, wrong type, missing key).
+    /// A profile file is not valid TOML for a profile (unknown key, wrong type, missing key),
+    /// or a `--profile` names neither a built-in profile nor an existing file.
     #[error("profile {origin}: {message}")]
     ProfileParse { origin: String, message: String },
     /// A profile value is out of its physical range.
