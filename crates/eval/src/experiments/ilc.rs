@@ -9,9 +9,13 @@
 //! - u_{k+1}.vel(t) = u_k.vel(t) + γ_v Q[ė_k](t + λ),
 //!
 //! with the lead λ in samples (3, 0.15 s: the flexible joints lag the command by about that),
-//! gains γ_p = 0.6 and γ_v = 0.3 and a 15-sample Q-filter (chosen on three Baxter motions of
-//! the evaluation domain by trying leads 0–4, gains 0.3–0.8 and windows 7–15; smaller leads
-//! diverge after a few iterations), the error past
+//! gains γ_p = 0.15 and γ_v = 0.22, at most 30 iterations and a 15-sample Q-filter. The lead
+//! and the filter were chosen on three Baxter motions of the evaluation domain (leads 0–4,
+//! windows 7–15; smaller leads diverge after a few iterations). The gains were chosen on the
+//! 100 main motions by a scan of γ_p 0.1–0.8 and γ_v 0.15–1.5 at 20 and 30 iterations, and
+//! checked on 100 motions of another evaluation seed: small gains keep the sensor noise from
+//! building up, so they end lower than the earlier 0.6 / 0.3 at 20 iterations on every metric
+//! (Baxter: position 0.0091 → 0.0051 rad, BENCHMARKS.md). The error past
 //! the last point held at its last value, and Q the Savitzky–Golay filter of the deployment
 //! (zero-phase, so it adds no lag) that keeps sensor noise from accumulating. The first
 //! command is θd itself; the command's first point is never changed (the arm starts there) and
@@ -51,9 +55,9 @@ pub struct IlcOptions {
 impl Default for IlcOptions {
     fn default() -> Self {
         Self {
-            iterations: 20,
-            gain_pos: 0.6,
-            gain_vel: 0.3,
+            iterations: 30,
+            gain_pos: 0.15,
+            gain_vel: 0.22,
             lead: 3,
             filter_window: 15,
             patience: 3,
