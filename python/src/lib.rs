@@ -2,16 +2,16 @@
 //! `foresight` re-exports [`Model`], [`Stream`] and [`window`] and adds the ROS helper in
 //! pure Python (`foresight/ros.py`); the stubs are in `foresight/_native.pyi`.
 //!
-//! [`Model::feedforward`] calls `deploy::feedforward` (or `deploy::commands_raw` and
-//! `deploy::check_limits` for `raw=True`, which refuses a command outside the joint limits),
-//! the functions `foresight feedforward` calls, so it gives the command's numbers bit for bit.
-//! [`Model::clamp`] and [`Model::check_limits`] apply the same limit rule to commands
-//! reshaped afterwards (the ROS helper's resampling). Errors become Python exceptions with the command's message: a missing file
-//! `FileNotFoundError`, an unreadable one `PermissionError` or `OSError`, anything else
+//! [`Model::feedforward`] calls `deploy::feedforward` (or `deploy::feedforward_raw` for
+//! `raw=True`, which refuses a command outside the joint limits), the functions `foresight
+//! feedforward` calls, so it gives the command's numbers bit for bit. [`Model::clamp`] and
+//! [`Model::check_limits`] apply the same limit rule to commands reshaped afterwards (the ROS
+//! helper's resampling). Errors become Python exceptions with the command's message: a
+//! missing file `FileNotFoundError`, an unreadable one `PermissionError` or `OSError`, anything else
 //! `ValueError`. The numerical work runs with the interpreter released (`Python::detach`).
 
 use deploy::{
-    check_limits, clamp, commands_raw, feedforward, fill_window, ClampReport, DeployError,
+    check_limits, clamp, feedforward, feedforward_raw, fill_window, ClampReport, DeployError,
     ModelFile, Net, Sample, StepFault, Stepper,
 };
 use nalgebra::DMatrix;
@@ -189,8 +189,7 @@ impl Model {
         let (cmd, report) = py
             .detach(|| {
                 if raw {
-                    let cmd = commands_raw(&self.net, &mut self.net.workspace(), &desired)?;
-                    check_limits(&cmd, &self.file.robot.limits)?;
+                    let cmd = feedforward_raw(&self.net, &desired, &self.file.robot.limits)?;
                     let zeros = vec![0; n];
                     let report = ClampReport {
                         joints: self.file.joints.clone(),

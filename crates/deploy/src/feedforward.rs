@@ -75,8 +75,8 @@ fn check_limit_count(limits: &[JointLimit], joints: usize) -> Result<(), DeployE
 }
 
 /// Refuses `cmd` if any position lies outside [lower, upper], any velocity outside
-/// ±velocity or pointing further out of a bound its position sits on (the rule of
-/// [`crate::clamp_command`], which zeroes such a velocity), any acceleration outside
+/// [`crate::velocity_bounds`] at its position (±velocity, and none pointing further out of a
+/// bound the position sits on: the rule of [`crate::clamp_command`]), any acceleration outside
 /// ±acceleration (where the limit has one), or any value is not finite. The error names the
 /// first such value, joint by joint and then sample by sample, with the bounds that applied
 /// there. The check for commands that are to be written unclamped, such as [`commands_raw`]'s,
@@ -87,8 +87,7 @@ pub fn check_limits(cmd: &Trajectory, limits: &[JointLimit]) -> Result<(), Deplo
         let amax = l.acceleration.unwrap_or(f64::INFINITY);
         for row in 0..cmd.len() {
             let p = cmd.pos[(row, j)];
-            let v_lo = if p <= l.lower { 0.0 } else { -l.velocity };
-            let v_hi = if p >= l.upper { 0.0 } else { l.velocity };
+            let (v_lo, v_hi) = crate::stream::velocity_bounds(l, p);
             for (what, value, lo, hi) in [
                 ("position", p, l.lower, l.upper),
                 ("velocity", cmd.vel[(row, j)], v_lo, v_hi),
@@ -210,6 +209,19 @@ pub fn commands_raw(
             cmd.vel[(t + 1, j)] = out[n + j];
         }
     }
+    Ok(cmd)
+}
+
+/// The model's commands for `desired` alone ([`commands_raw`]: no filter, no goal blend, no
+/// clamping), refused by [`check_limits`] when a value lies outside `limits`: the raw output
+/// that `foresight feedforward --raw`, Python's `raw=True` and C's `raw` hand out.
+pub fn feedforward_raw(
+    net: &Net,
+    desired: &Trajectory,
+    limits: &[JointLimit],
+) -> Result<Trajectory, DeployError> {
+    let cmd = commands_raw(net, &mut net.workspace(), desired)?;
+    check_limits(&cmd, limits)?;
     Ok(cmd)
 }
 

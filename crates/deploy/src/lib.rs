@@ -27,10 +27,12 @@ pub mod window;
 
 pub use arch::{Arch, Init, Layout, Spec};
 pub use error::DeployError;
-pub use feedforward::{check_limits, clamp, commands_raw, feedforward, ClampReport};
+pub use feedforward::{
+    check_limits, clamp, commands_raw, feedforward, feedforward_raw, ClampReport,
+};
 pub use model_file::{ModelFile, RobotInfo, TrainInfo, MODEL_VERSION};
 pub use net::{Net, StepFault, Workspace};
 pub use norm::Norm;
 pub use params::{Param, Params};
 pub use record::GoalBlend;
-pub use stream::{clamp_command, fill_window, Clamped, Sample, Stepper};
+pub use stream::{clamp_command, fill_window, velocity_bounds, Clamped, Sample, Stepper};

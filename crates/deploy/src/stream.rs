@@ -64,24 +64,37 @@ pub fn fill_window(points: &[Sample], window: &mut [f64]) -> Result<(), StepFaul
     Ok(())
 }
 
+/// The velocities (rad/s) a command at position `pos` (rad) may carry under `limit`: ±velocity,
+/// narrowed to 0 on the side that points further out of a bound the position sits on (or lies
+/// beyond). The one rule of [`clamp_command`] and [`crate::check_limits`].
+pub fn velocity_bounds(limit: &JointLimit, pos: f64) -> (f64, f64) {
+    let lo = if pos <= limit.lower {
+        0.0
+    } else {
+        -limit.velocity
+    };
+    let hi = if pos >= limit.upper {
+        0.0
+    } else {
+        limit.velocity
+    };
+    (lo, hi)
+}
+
 /// Clamps one joint's command into its limit, as [`crate::feedforward()`] does: the position
-/// into [lower, upper], the velocity into ±velocity, and a velocity pointing further out of a
-/// bound the position sits on (or lies beyond) to zero. Returns (position clamped, velocity
-/// clamped).
+/// into [lower, upper] and the velocity into [`velocity_bounds`] at the commanded position
+/// (±velocity, and a velocity pointing further out of a bound the position sits on, or lies
+/// beyond, to zero). Returns (position clamped, velocity clamped).
 pub fn clamp_command(limit: &JointLimit, pos: &mut f64, vel: &mut f64) -> (bool, bool) {
     let (p, v) = (*pos, *vel);
     let pos_clamped = p < limit.lower || p > limit.upper;
     if pos_clamped {
         *pos = p.clamp(limit.lower, limit.upper);
     }
-    let outward = (p >= limit.upper && v > 0.0) || (p <= limit.lower && v < 0.0);
-    let vel_clamped = outward || v.abs() > limit.velocity;
+    let (lo, hi) = velocity_bounds(limit, p);
+    let vel_clamped = v < lo || v > hi;
     if vel_clamped {
-        *vel = if outward {
-            0.0
-        } else {
-            v.clamp(-limit.velocity, limit.velocity)
-        };
+        *vel = v.clamp(lo, hi);
     }
     (pos_clamped, vel_clamped)
 }

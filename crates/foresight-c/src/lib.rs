@@ -28,8 +28,7 @@
 //! the CLI), and `deploy` itself stays free of `unsafe`.
 
 use deploy::{
-    check_limits, commands_raw, feedforward, DeployError, ModelFile, Net, Sample, StepFault,
-    Stepper,
+    feedforward, feedforward_raw, DeployError, ModelFile, Net, Sample, StepFault, Stepper,
 };
 use nalgebra::DMatrix;
 use std::cell::{Cell, RefCell};
@@ -398,9 +397,7 @@ pub unsafe extern "C" fn fs_feedforward(
             acc: matrix(a),
         };
         let (cmd, total) = if raw {
-            let cmd = commands_raw(&m.net, &mut m.net.workspace(), &desired)?;
-            check_limits(&cmd, &m.file.robot.limits)?;
-            (cmd, 0)
+            (feedforward_raw(&m.net, &desired, &m.file.robot.limits)?, 0)
         } else {
             let (cmd, report) = feedforward(&m.net, &desired, &m.file.robot.limits)?;
             (cmd, report.total())

@@ -9,7 +9,7 @@
 //! `--raw` skips the filter, the goal blend and the clamping, and says so; a raw command
 //! outside the joint limits is refused, since nothing Foresight writes for a robot leaves them.
 
-use deploy::{check_limits, commands_raw, feedforward, DeployError, ModelFile, Net};
+use deploy::{feedforward, feedforward_raw, DeployError, ModelFile, Net};
 use record::RecordError;
 use robot::JointLimit;
 use std::path::PathBuf;
@@ -109,9 +109,7 @@ pub fn run(args: &Args) -> Result<(), FeedforwardCmdError> {
             "feedforward: --raw: no Savitzky-Golay filter, no goal blend and no clamping; a \
              value outside the joint limits is refused"
         );
-        let cmd = commands_raw(&net, &mut net.workspace(), &desired.traj)?;
-        check_limits(&cmd, &limits(args, &model)?)?;
-        cmd
+        feedforward_raw(&net, &desired.traj, &limits(args, &model)?)?
     } else {
         let (cmd, report) = feedforward(&net, &desired.traj, &limits(args, &model)?)?;
         eprintln!(
