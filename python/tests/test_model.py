@@ -41,7 +41,7 @@ def test_feedforward_gives_the_commands_numbers_bit_for_bit(cli, model_path, tmp
     if raw:
         assert report["checked"] is False and report["total"] == 0
     else:
-        said = re.search(r"Savitzky-Golay window (\d+), order 2; (\d+) values clamped", stderr)
+        said = re.search(r"Savitzky-Golay window (\d+), order 3; (\d+) values clamped", stderr)
         assert said, stderr
         assert (report["filter_window"], report["total"]) == (int(said[1]), int(said[2]))
         assert report["checked"] is True and report["joints"] == m.joints

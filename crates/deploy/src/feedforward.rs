@@ -6,9 +6,11 @@
 //! other, so after it θf(0) is close to, not exactly, θd(0)). Sequence models run once from rest over the T − 1
 //! windows. Then, unless raw:
 //! 1. each joint's *correction* — command minus desired, for positions and velocities — is
-//!    smoothed by a zero-phase Savitzky–Golay filter (window 21, order 2; a shorter trajectory
-//!    uses the largest odd window that fits, at least 3, and one shorter than 3 points is left
-//!    unfiltered — the window used is reported), and added back to the desired trajectory. The
+//!    smoothed by a zero-phase Savitzky–Golay filter (window 21, order 3: inside the
+//!    trajectory exactly the paper's order-2 smoothing, cubic fits at the two ends, see
+//!    [`SAVGOL_ORDER`]; a shorter trajectory uses the largest odd window that fits, at least 5,
+//!    and one shorter than 5 points is left unfiltered — the window used is reported), and
+//!    added back to the desired trajectory. The
 //!    paper smooths the commands themselves; a quadratic over 21 samples (1 s) cannot follow a
 //!    fast trajectory's curvature, so that distorts the desired part of every command (most at
 //!    the ends, where the fit extrapolates: several mrad on Baxter's wrist joints at the goal).
@@ -45,8 +47,17 @@ use traj::{SavGol, Trajectory};
 
 /// The paper's Savitzky–Golay window (samples).
 pub const SAVGOL_WINDOW: usize = 21;
-/// The paper's Savitzky–Golay polynomial order.
-pub const SAVGOL_ORDER: usize = 2;
+/// Savitzky–Golay polynomial order: 3, where the paper has 2.
+///
+/// For a centred window the two smooth identically (the odd power adds nothing to the fitted
+/// value at the centre), so inside the trajectory this is the paper's filter. They differ only
+/// at the ends, where the filter evaluates one fit to the first or last 21 samples (1 s) at
+/// the last 10: a quadratic there bends the learned braking correction of the final 0.5 s, a
+/// cubic keeps it. On 100 held-out Baxter motions and three trained FIN-DWH models the extra
+/// time to settle fell from 0.18 to 0.11 s (0.21 to 0.10 s on another evaluation seed) and
+/// the joint position error from 0.0224 to 0.0214 rad, with the velocity error unchanged;
+/// windows of 1 to 41 samples and orders up to 5 did no better (BENCHMARKS.md).
+pub const SAVGOL_ORDER: usize = 3;
 
 /// Blend `cmd` onto `desired` over the last [`GoalBlend::samples`]: weight 0 before, rising as
 /// a smoothstep to 1 at the final sample, so the final command equals the desired final point.
@@ -145,7 +156,8 @@ impl ClampReport {
     }
 }
 
-/// Largest usable odd window ≤ min(T, 21) for order 2, or 0 when T < 3.
+/// Largest usable odd window ≤ min(T, [`SAVGOL_WINDOW`]) for [`SAVGOL_ORDER`] (longer than the
+/// order), or 0 when there is none (T < 5).
 fn filter_window(t: usize) -> usize {
     let w = SAVGOL_WINDOW.min(t);
     let w = if w.is_multiple_of(2) { w - 1 } else { w };

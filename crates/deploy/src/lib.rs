@@ -28,7 +28,8 @@ pub mod window;
 pub use arch::{Arch, Init, Layout, Spec};
 pub use error::DeployError;
 pub use feedforward::{
-    check_limits, clamp, commands_raw, feedforward, feedforward_raw, ClampReport,
+    check_limits, clamp, commands_raw, feedforward, feedforward_raw, ClampReport, SAVGOL_ORDER,
+    SAVGOL_WINDOW,
 };
 pub use model_file::{ModelFile, RobotInfo, TrainInfo, MODEL_VERSION};
 pub use net::{Net, StepFault, Workspace};

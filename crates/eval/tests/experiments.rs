@@ -141,7 +141,7 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
     assert_eq!(fc.runtime_s.map(|r| r.mean > 0.0), Some(true));
 
     // Independent path: the correction is 0 at the start (the first command is the start
-    // point) and 3 mrad after it; smoothed by the scipy-checked Savitzky–Golay(21, 2) filter,
+    // point) and 3 mrad after it; smoothed by the scipy-checked Savitzky–Golay filter (deploy's window and order),
     // added to the desired positions, blended onto the goal over the last 5 samples
     // (smoothstep); execute it with the same noise seeds in position_w_id and score it against
     // the desired trajectory.
@@ -154,7 +154,7 @@ fn learned_commands_reach_the_plant_and_are_scored_against_the_desired_path() {
         let mut cmd = m.traj.clone();
         let mut step = vec![0.003; cmd.len()];
         step[0] = 0.0;
-        let smooth = traj::savgol(&step, 21, 2).unwrap();
+        let smooth = traj::savgol(&step, deploy::SAVGOL_WINDOW, deploy::SAVGOL_ORDER).unwrap();
         let last = cmd.len() - 1;
         // The blend's length has its own analytic test (deploy/tests/goal_blend.rs).
         let k = profile.goal_blend.samples(&m.traj);

@@ -193,7 +193,7 @@ fn feedforward_maps_starts_filters_and_reports_clamps() {
     let correction: Vec<f64> = (0..d.len())
         .map(|t| raw.pos[(t, 0)] - d.pos[(t, 0)])
         .collect();
-    let sg = traj::savgol(&correction, 21, 2).unwrap();
+    let sg = traj::savgol(&correction, deploy::SAVGOL_WINDOW, deploy::SAVGOL_ORDER).unwrap();
     assert!(
         (cmd.pos[(last - k, 0)] - (d.pos[(last - k, 0)] + sg[last - k])).abs() < 1e-15,
         "before the blend: desired plus the filtered correction"

@@ -3,7 +3,8 @@
 //! Each output sample is the value, at that sample, of the least-squares polynomial of degree
 //! `order` fitted to the `window` samples around it. The fit is symmetric, so the filter has no
 //! phase lag (it is used off-line on a whole command sequence before it is sent; the paper uses
-//! window 21, order 2 on 20 Hz joint positions and velocities).
+//! window 21, order 2 on 20 Hz joint positions and velocities; Foresight's deployment uses
+//! order 3, which smooths identically away from the ends).
 //!
 //! Edges follow scipy's `savgol_filter(mode='interp')`: the first and last `window / 2` outputs
 //! are the polynomial fitted to the first (last) `window` samples, evaluated at those samples.
@@ -144,6 +145,32 @@ mod tests {
         for (a, b) in out.iter().zip(&x) {
             assert!((a - b).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn orders_two_and_three_differ_only_at_the_ends() {
+        // For a centred window the odd basis term is orthogonal to the even ones and vanishes
+        // at the centre, so SG smoothing of order 2m and 2m + 1 share the interior kernel;
+        // the end fits differ, and the cubic one reproduces a cubic exactly.
+        let x: Vec<f64> = (0..60)
+            .map(|i| {
+                let t = i as f64 * 0.05;
+                (3.0 * t).sin() + 0.2 * (11.0 * t).cos() + 0.01 * t.powi(3)
+            })
+            .collect();
+        let (q2, q3) = (savgol(&x, 21, 2).unwrap(), savgol(&x, 21, 3).unwrap());
+        for i in 10..50 {
+            assert!((q2[i] - q3[i]).abs() < 1e-12, "interior sample {i}");
+        }
+        assert!((q2[0] - q3[0]).abs() > 1e-4 && (q2[59] - q3[59]).abs() > 1e-4);
+        let cubic: Vec<f64> = (0..40).map(|i| (0.1 * i as f64 - 1.5).powi(3)).collect();
+        let out = savgol(&cubic, 21, 3).unwrap();
+        assert!(out.iter().zip(&cubic).all(|(a, b)| (a - b).abs() < 1e-10));
+        let out2 = savgol(&cubic, 21, 2).unwrap();
+        assert!(
+            (out2[0] - cubic[0]).abs() > 1e-3,
+            "a quadratic end fit bends a cubic"
+        );
     }
 
     #[test]

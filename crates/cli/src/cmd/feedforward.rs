@@ -3,7 +3,7 @@
 //! The CSV format is `traj::csv` (both directions; the input's time base is kept). In the
 //! output, `_pos`/`_vel` are the commands θf, θ̇f and `_acc` is the desired θ̈d (clamped to
 //! the acceleration limit where one is known). Commands are smoothed (Savitzky–Golay, window
-//! 21, order 2), blended onto the goal over the model's goal blend (the arm's, from its
+//! 21, order 3: the paper's smoothing, with cubic end fits), blended onto the goal over the model's goal blend (the arm's, from its
 //! profile), and checked against the joint limits recorded in the model file (or `--urdf`'s). An output in which more than
 //! `--max-clamp` of the values had to be clamped is refused unless `--allow-clamp` is given.
 //! `--raw` skips the filter, the goal blend and the clamping, and says so; a raw command
@@ -113,8 +113,9 @@ pub fn run(args: &Args) -> Result<(), FeedforwardCmdError> {
     } else {
         let (cmd, report) = feedforward(&net, &desired.traj, &limits(args, &model)?)?;
         eprintln!(
-            "feedforward: Savitzky-Golay window {}, order 2; {} values clamped to joint limits",
+            "feedforward: Savitzky-Golay window {}, order {}; {} values clamped to joint limits",
             report.filter_window,
+            deploy::SAVGOL_ORDER,
             report.total()
         );
         for (j, name) in report.joints.iter().enumerate() {
