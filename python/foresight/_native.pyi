@@ -67,7 +67,7 @@ class Model:
         clamp report. As ``foresight feedforward``: the first command is the start point, the
         commands are smoothed (Savitzky–Golay, window 21, order 3: the
         paper's order-2 smoothing inside, cubic fits at the ends), blended onto the goal over
-        the model's goal blend (Baxter: 0.9 × (final deceleration − 0.5 s), 0.1 to 1.5 s;
+        the model's goal blend (Baxter: 0.8 × (final deceleration − 0.4 s), 0.1 to 1.5 s;
         Sawyer: 0.25 s) and clamped into the model's joint limits; ``raw=True`` gives the
         network's output alone, not clamped (as ``--raw``). Raises ValueError for a forward
         model, wrong shapes, a non-finite value, or (``raw=True``) a command outside the joint

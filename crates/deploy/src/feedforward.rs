@@ -18,7 +18,7 @@
 //!    for and leaves the desired trajectory exact: on 40 held-out Baxter motions the same
 //!    FIN-DWH model tracks 15 % better (BENCHMARKS.md);
 //! 2. over the last part of the final deceleration (the arm's [`GoalBlend`], from the model
-//!    file: on Baxter 0.9 × (its length − 0.5 s), 0.1 to 1.5 s) the commands are blended
+//!    file: on Baxter 0.8 × (its length − 0.4 s), 0.1 to 1.5 s) the commands are blended
 //!    smoothly back onto the desired trajectory, so the final command is exactly the goal
 //!    (θd(T−1), θ̇d(T−1)). The inner controller holds the final command until the arm
 //!    settles, and its integral action drives the arm exactly there: a learned correction,
@@ -56,7 +56,8 @@ pub const SAVGOL_WINDOW: usize = 21;
 /// cubic keeps it. On 100 held-out Baxter motions and three trained FIN-DWH models the extra
 /// time to settle fell from 0.18 to 0.11 s (0.21 to 0.10 s on another evaluation seed) and
 /// the joint position error from 0.0224 to 0.0214 rad, with the velocity error unchanged;
-/// windows of 1 to 41 samples and orders up to 5 did no better (BENCHMARKS.md).
+/// no other window (1 to 41 samples) or order (up to 5) was better on every metric at once
+/// (BENCHMARKS.md).
 pub const SAVGOL_ORDER: usize = 3;
 
 /// Blend `cmd` onto `desired` over the last [`GoalBlend::samples`]: weight 0 before, rising as

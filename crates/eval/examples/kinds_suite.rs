@@ -44,14 +44,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!(
         "kinds_suite: n = {n} per kind, {speed} rad/s, seed {seed}, methods {keys:?}: {secs:.1} s"
     );
-    println!("| kind | method | pos rad | pos % | vel % | eef cm | eef % | extra s | extra % |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!(
+        "| kind | method | pos rad | pos % | vel % | eef cm | eef % | extra s | extra % | no later |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     let pct = |p: Option<f64>| p.map_or("—".to_string(), |p| format!("{p:+.0}"));
     for row in &suite.kinds {
         for (key, m) in &row.methods {
             let i = m.improvement_pct.unwrap_or_default();
             println!(
-                "| {} ({:.1}) | {key} | {:.4} | {} | {} | {:.2} | {} | {:.2} | {} |",
+                "| {} ({:.1}) | {key} | {:.4} | {} | {} | {:.2} | {} | {:.2} | {} | {} |",
                 row.kind,
                 row.speed,
                 m.pos.mean,
@@ -60,7 +62,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 m.eef_cm.mean,
                 pct(i.eef_cm),
                 m.extra_s.mean,
-                pct(i.extra_s)
+                pct(i.extra_s),
+                row.no_later
+                    .get(key)
+                    .map_or("—".to_string(), |c| format!("{c}/{n}"))
             );
         }
     }

@@ -175,6 +175,11 @@ pub struct KindRow {
     pub speed: f64,
     /// Keyed `baseline` and the learned methods' keys; improvements over this kind's baseline.
     pub methods: BTreeMap<String, MethodSummary>,
+    /// Per learned method: on how many of the kind's motions it settles no later than the
+    /// baseline does on the same motion (of [`KindsSummary::n`]). Absent in files written
+    /// before it was counted.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub no_later: BTreeMap<String, usize>,
 }
 
 /// The kinds suite: the baseline and the learned methods on held-out motions of every kind.

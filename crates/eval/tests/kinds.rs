@@ -24,6 +24,7 @@ fn suite_covers_every_kind_and_its_functional_baseline_is_the_calibration_one() 
     assert_eq!(speeds, [1.0, 1.0, 1.0, 1.0, 1.0, 0.4, 1.3]);
     for k in &one.kinds {
         assert_eq!(k.methods.keys().collect::<Vec<_>>(), ["baseline"]);
+        assert!(k.no_later.is_empty(), "only learned methods are counted");
         let b = &k.methods["baseline"];
         assert_eq!(b.n, 2);
         assert!(
@@ -83,6 +84,15 @@ fn mix_study_trains_on_each_mix_and_reports_fin_dwh_per_kind() {
             "{pct:?}"
         );
         assert!(work.join("mix0_fin_dwh.safetensors").exists());
+        // Settling no later on every motion implies no later on the mean; never more than n.
+        for k in &row.suite.kinds {
+            let c = k.no_later["fin_dwh"];
+            assert!(c <= row.suite.n, "{}: {c}", k.kind);
+            let (m, b) = (&k.methods["fin_dwh"], &k.methods["baseline"]);
+            if c == row.suite.n {
+                assert!(m.extra_s.mean <= b.extra_s.mean, "{}", k.kind);
+            }
+        }
     }
     // Different training data, different models, different numbers.
     assert_ne!(rows[0].fin_dwh_pos_pct(), rows[1].fin_dwh_pos_pct());
@@ -134,6 +144,8 @@ fn old_results_files_load_without_kinds_and_new_ones_keep_them() {
             extra_s: eval::improvement_pct(base.extra_s.mean, m.extra_s.mean),
         });
         row.methods.insert("fin_dwh".into(), m);
+        // 2 motions per kind: both settle no later (functional), one of them (sines), none.
+        row.no_later.insert("fin_dwh".into(), 2 - k.min(2));
     }
     r.kinds = Some(suite);
     r.check_finite().unwrap();
@@ -143,15 +155,15 @@ fn old_results_files_load_without_kinds_and_new_ones_keep_them() {
     eval::write_report(&dir, &r, None).unwrap();
     let md = std::fs::read_to_string(dir.join(eval::REPORT_MD)).unwrap();
     assert!(md.contains("### Motion kinds"));
-    assert!(md.contains("- functional: FIN-DWH is +50% on joint position: at least 40% better than the baseline; **worse than the baseline on extra time: FIN-DWH**."), "{md}");
-    assert!(md.contains("- sines: FIN-DWH is +30% on joint position: **less than 40% better** than the baseline; no method is worse than the baseline on extra time."));
+    assert!(md.contains("- functional: FIN-DWH is +50% on joint position: at least 40% better than the baseline; **worse than the baseline on extra time: FIN-DWH**; FIN-DWH settles no later than the baseline on 2 of 2 motions (at least 90%)."), "{md}");
+    assert!(md.contains("- sines: FIN-DWH is +30% on joint position: **less than 40% better** than the baseline; no method is worse than the baseline on extra time; FIN-DWH settles no later than the baseline on **only 1 of 2 motions** (under 90%)."), "{md}");
     for k in &Kind::ALL[3..] {
         assert!(md.contains(&format!(
             "- {}: FIN-DWH was not run; no method is worse",
             k.name()
         )));
     }
-    assert!(md.contains("- long: FIN-DWH is +45% on joint position: at least 40% better than the baseline; **worse than the baseline on extra time: FIN-DWH**."));
+    assert!(md.contains("- long: FIN-DWH is +45% on joint position: at least 40% better than the baseline; **worse than the baseline on extra time: FIN-DWH**; FIN-DWH settles no later than the baseline on **only 0 of 2 motions** (under 90%)."), "{md}");
     assert!(md.contains("| sines (0.8 rad/s) | FIN-DWH |"));
     assert!(md.contains("| slow (0.4 rad/s) | Baseline |"));
     // A NaN inside the suite is refused with its path.

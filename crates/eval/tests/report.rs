@@ -714,6 +714,7 @@ fn the_mix_table_names_the_mix_whose_worst_kind_is_best() {
         kind: name.into(),
         speed: 1.0,
         methods: BTreeMap::from([("fin_dwh".to_string(), method_summary_with_improvement(f))]),
+        no_later: BTreeMap::new(),
     };
     let row = |mix: &str, a: f64, b: f64| eval::MixRow {
         mix: mix.into(),

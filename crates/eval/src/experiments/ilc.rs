@@ -16,8 +16,8 @@
 //! checked on 100 motions of another evaluation seed: small gains keep the sensor noise from
 //! building up, so they end lower than the earlier 0.6 / 0.3 at 20 iterations on every metric
 //! (Baxter: position 0.0091 → 0.0051 rad, BENCHMARKS.md). The error past
-//! the last point held at its last value, and Q the Savitzky–Golay filter of the deployment
-//! (zero-phase, so it adds no lag) that keeps sensor noise from accumulating. The first
+//! the last point held at its last value, and Q a Savitzky–Golay filter of order 2 (zero-phase,
+//! so it adds no lag) that keeps sensor noise from accumulating. The first
 //! command is θd itself; the command's first point is never changed (the arm starts there) and
 //! its last points are blended back onto the goal with deployment's blend of a learned
 //! command: the updates accumulate in an unblended command u_k, and the arm is sent

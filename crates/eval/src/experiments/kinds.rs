@@ -61,15 +61,21 @@ pub fn kinds_suite(
         let base = run("baseline", Control::Baseline)?;
         let b = base.stats(&format!("{name}.baseline"))?;
         let mut rows = BTreeMap::new();
+        let mut no_later = BTreeMap::new();
         rows.insert("baseline".to_string(), base.summary("baseline", None)?);
         for (key, m) in methods.learned() {
             let done = run(key, Control::Learned(m))?;
+            let settled = (done.metrics.iter().zip(&base.metrics))
+                .filter(|(m, b)| m[3] <= b[3])
+                .count();
+            no_later.insert(key.to_string(), settled);
             rows.insert(key.to_string(), done.summary(key, Some(b))?);
         }
         kinds.push(KindRow {
             kind: name.to_string(),
             speed: kind.speed(speed),
             methods: rows,
+            no_later,
         });
     }
     Ok(KindsSummary { n, speed, kinds })

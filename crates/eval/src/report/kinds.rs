@@ -1,6 +1,7 @@
 //! The motion-kinds section of `REPORT.md`: every method on every kind, and per kind whether
-//! FIN-DWH keeps the paper's ≥ 40 % joint-position improvement and whether any method costs
-//! extra settling time.
+//! FIN-DWH keeps the paper's ≥ 40 % joint-position improvement, whether any method costs
+//! extra settling time on the mean, and on how many motions FIN-DWH settles no later than the
+//! baseline (issue 13: at least 90 % of them).
 
 use super::format::{head, pm, signed_pct, EEF_DP, EXTRA_DP, POS_DP, VEL_DP};
 use crate::results::{Improvement, KindsSummary, MethodSummary};
@@ -8,6 +9,9 @@ use std::fmt::Write;
 
 /// The improvement on joint position FIN-DWH should keep on every kind (%).
 pub(crate) const FIN_DWH_TARGET_PCT: f64 = 40.0;
+
+/// Share of a kind's motions on which FIN-DWH should settle no later than the baseline.
+pub(crate) const NO_LATER_SHARE: f64 = 0.9;
 
 /// Method keys in table order and their names.
 const METHODS: [(&str, &str); 6] = [
@@ -92,7 +96,20 @@ pub(crate) fn kinds_section(out: &mut String, k: &KindsSummary) {
                 worse.join(", ")
             )
         };
-        let _ = writeln!(out, "- {}: {target}; {extra}.", row.kind);
+        let settled = match row.no_later.get("fin_dwh") {
+            Some(&c) if c as f64 >= NO_LATER_SHARE * k.n as f64 => format!(
+                "; FIN-DWH settles no later than the baseline on {c} of {} motions (at least {:.0}%)",
+                k.n,
+                100.0 * NO_LATER_SHARE
+            ),
+            Some(&c) => format!(
+                "; FIN-DWH settles no later than the baseline on **only {c} of {} motions** (under {:.0}%)",
+                k.n,
+                100.0 * NO_LATER_SHARE
+            ),
+            None => String::new(),
+        };
+        let _ = writeln!(out, "- {}: {target}; {extra}{settled}.", row.kind);
     }
     let _ = writeln!(out);
 }
