@@ -103,6 +103,15 @@ fn within(cmd: &Trajectory, limits: &[JointLimit]) {
     }
 }
 
+/// The velocities (rad/s) `l` allows at position `p` (rad), written out here rather than taken
+/// from `deploy::velocity_bounds`: ±velocity, and none pointing further out of a bound the
+/// position sits on or lies beyond.
+fn vel_bounds(l: &JointLimit, p: f64) -> (f64, f64) {
+    let lo = if p <= l.lower { 0.0 } else { -l.velocity };
+    let hi = if p >= l.upper { 0.0 } else { l.velocity };
+    (lo, hi)
+}
+
 /// The first value of `cmd` outside `limits` (or not finite), described; `None` when all lie
 /// within them.
 fn outside(cmd: &Trajectory, limits: &[JointLimit]) -> Option<String> {
@@ -111,9 +120,8 @@ fn outside(cmd: &Trajectory, limits: &[JointLimit]) -> Option<String> {
             let (p, v, a) = (cmd.pos[(t, j)], cmd.vel[(t, j)], cmd.acc[(t, j)]);
             let acc_ok = l.acceleration.is_none_or(|amax| a.abs() <= amax);
             let ok = p.is_finite() && v.is_finite() && a.is_finite();
-            // A position on a bound keeps no velocity pointing further out.
-            let outward = (p >= l.upper && v > 0.0) || (p <= l.lower && v < 0.0);
-            let vel_ok = v.abs() <= l.velocity && !outward;
+            let (v_lo, v_hi) = vel_bounds(l, p);
+            let vel_ok = v >= v_lo && v <= v_hi;
             if !(ok && p >= l.lower && p <= l.upper && vel_ok && acc_ok) {
                 return Some(format!(
                     "sample {t}, joint {j}: pos {p}, vel {v}, acc {a} (limit {l:?})"
@@ -210,12 +218,7 @@ fn raw_commands_pass_the_limit_check_exactly_when_they_are_within_the_limits() {
                     let lim = &l[j];
                     let named = match what {
                         "position" => (lo, hi) == (lim.lower, lim.upper),
-                        "velocity" => {
-                            let p = cmd.pos[(row, j)];
-                            let v_lo = if p <= lim.lower { 0.0 } else { -lim.velocity };
-                            let v_hi = if p >= lim.upper { 0.0 } else { lim.velocity };
-                            (lo, hi) == (v_lo, v_hi)
-                        }
+                        "velocity" => (lo, hi) == vel_bounds(lim, cmd.pos[(row, j)]),
                         _ => hi == lim.acceleration.unwrap_or(f64::INFINITY) && lo == -hi,
                     };
                     assert!(named, "{what}: [{lo}, {hi}] against {lim:?}");
