@@ -107,11 +107,13 @@ int32_t fs_model_limit(const struct FsModel *model, size_t joint, struct FsJoint
 
 // Feed-forward commands for a desired trajectory of `samples` points, as `foresight
 // feedforward` computes them: `pos`, `vel`, `acc` are `samples` × N row-major (rad, rad/s,
-// rad/s²; sample t, joint j at `[t * N + j]`), sampled at the model's dt; `cmd_pos` and
-// `cmd_vel` receive the commands in the same layout. Unless `raw`, the commands are smoothed
-// (Savitzky–Golay), blended onto the goal and clamped into the model's joint limits, and
+// rad/s²; sample t, joint j at `[t * N + j]`), sampled at the model's dt; `cmd_pos`,
+// `cmd_vel` and `cmd_acc` receive the commands in the same layout. Unless `raw`, the commands
+// are smoothed (Savitzky–Golay), blended onto the goal, given the acceleration that matches
+// the velocity command (θ̈d + d/dt(θ̇f − θ̇d), for the controller's inverse dynamics) and
+// clamped into the model's joint limits, and
 // `*clamped` (when not NULL) receives the number of clamped values; `raw` gives the network's
-// output alone (`*clamped` = 0), not clamped but refused with `FS_ERR_INVALID` when a value
+// output alone (`*clamped` = 0, `cmd_acc` = `acc`), not clamped but refused with `FS_ERR_INVALID` when a value
 // lies outside the joint limits. Allocates: call it outside a real-time loop.
 //
 // # Safety
@@ -125,6 +127,7 @@ int32_t fs_feedforward(const struct FsModel *model,
                        bool raw,
                        double *cmd_pos,
                        double *cmd_vel,
+                       double *cmd_acc,
                        size_t *clamped);
 
 // A stepper at rest for `model` into `*out`, clamping into the model's joint limits. Refuses

@@ -8,7 +8,7 @@ Load a model trained by ``foresight train`` and turn a desired trajectory into c
     model = foresight.Model("fin_dwh.safetensors")
     # pos, vel, acc: (T, N) float64 arrays sampled every model.dt seconds (rad, rad/s, rad/s²),
     # columns in model.joints order.
-    cmd_pos, cmd_vel, report = model.feedforward(pos, vel, acc)
+    cmd_pos, cmd_vel, cmd_acc, report = model.feedforward(pos, vel, acc)
 
 or stream one 20 Hz window at a time in a control loop::
 

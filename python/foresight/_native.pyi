@@ -59,17 +59,19 @@ class Model:
         vel: npt.NDArray[np.float64],
         acc: npt.NDArray[np.float64],
         raw: bool = False,
-    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], ClampReport]:
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], ClampReport]:
         """Commands for a desired trajectory: ``pos`` (rad), ``vel`` (rad/s), ``acc`` (rad/s²),
         each of shape (T, N), sampled every ``dt`` seconds, columns in ``joints`` order.
 
-        Returns the command positions (rad) and velocities (rad/s), each (T, N), and the
-        clamp report. As ``foresight feedforward``: the first command is the start point, the
-        commands are smoothed (Savitzky–Golay, window 21, order 3: the
+        Returns the command positions (rad), velocities (rad/s) and accelerations (rad/s²),
+        each (T, N), and the clamp report. As ``foresight feedforward``: the first command is
+        the start point, the commands are smoothed (Savitzky–Golay, window 21, order 3: the
         paper's order-2 smoothing inside, cubic fits at the ends), blended onto the goal over
-        the model's goal blend (Baxter: 0.8 × (final deceleration − 0.4 s), 0.1 to 1.5 s;
-        Sawyer: 0.25 s) and clamped into the model's joint limits; ``raw=True`` gives the
-        network's output alone, not clamped (as ``--raw``). Raises ValueError for a forward
+        the model's goal blend (Baxter: 0.8 × (final deceleration − 0.5 s), 0.1 to 1.5 s;
+        Sawyer: 0.25 s), given the acceleration that matches the velocity command
+        (``acc + d/dt(cmd_vel − vel)``, for the controller's inverse dynamics) and clamped into
+        the model's joint limits; ``raw=True`` gives the network's output alone, not clamped,
+        with ``acc`` as the accelerations (as ``--raw``). Raises ValueError for a forward
         model, wrong shapes, a non-finite value, or (``raw=True``) a command outside the joint
         limits.
         """

@@ -3,7 +3,8 @@
 :func:`rewrite_trajectory` takes the points of a ``trajectory_msgs/JointTrajectory`` or of a
 ``control_msgs/FollowJointTrajectory`` goal -- the messages themselves, or plain dicts with the
 same fields -- and returns points whose positions and velocities are the model's feed-forward
-commands, ready to send on to the arm's own trajectory controller.
+commands, with accelerations that match the velocity commands (:meth:`Model.feedforward`),
+ready to send on to the arm's own trajectory controller.
 
 Points are read by field name: ``positions`` (rad), ``velocities`` (rad/s, may be empty),
 ``accelerations`` (rad/s², may be empty) and ``time_from_start`` (a
@@ -17,10 +18,11 @@ quintic through positions, velocities and accelerations where all are given, cub
 positions and velocities, linear through positions alone; past the last point the goal is held
 at rest (so where the last time is not on the grid, the goal blend of feed-forward ends up to
 one ``dt`` after it). The commands are then evaluated back at the caller's times: positions by
-the cubic through the commanded positions and velocities, velocities linearly.
+the cubic through the commanded positions and velocities, velocities and accelerations
+linearly.
 
-The cubic can overshoot a bound between two commands that sit near it, and the accelerations
-passed on are the desired ones, so the model joints' positions, velocities and accelerations
+The cubic can overshoot a bound between two commands that sit near it, so the model joints'
+positions, velocities and accelerations
 in the returned points are clamped into the model's joint limits last, by feed-forward's own
 rule (:meth:`Model.clamp`), and the values that pass changed are counted in the report as
 ``final_clamped``, apart from feed-forward's own counts on the model grid (an acceleration
@@ -178,8 +180,7 @@ def rewrite_trajectory(
     ``model.dt`` seconds instead of one per input point.
 
     Returns ``(points, report)``: dicts with ``positions`` (rad), ``velocities`` (rad/s),
-    ``accelerations`` (rad/s², the desired ones, clamped where the model knows an acceleration
-    limit) in ``joint_names`` order and ``time_from_start`` as ``{"sec", "nanosec"}``; and the
+    ``accelerations`` (rad/s², the command accelerations of :meth:`Model.feedforward`) in ``joint_names`` order and ``time_from_start`` as ``{"sec", "nanosec"}``; and the
     clamp report of :meth:`Model.feedforward` with ``resampled`` and ``final_clamped`` (module
     docs) added. Raises ValueError for a point list the model cannot take (fewer than two
     points, times not increasing, a model joint missing), and with ``raw`` for a value outside
@@ -211,7 +212,7 @@ def rewrite_trajectory(
         count = int(math.ceil((times[-1] - times[0]) / dt - 1e-9)) + 1
         grid = times[0] + dt * np.arange(count)
         gp, gv, ga = resample(times, pos, vel, acc, grid)
-    cmd_pos, cmd_vel, report = model.feedforward(
+    cmd_pos, cmd_vel, cmd_acc, report = model.feedforward(
         np.ascontiguousarray(gp[:, cols]),
         np.ascontiguousarray(gv[:, cols]),
         np.ascontiguousarray(ga[:, cols]),
@@ -220,7 +221,7 @@ def rewrite_trajectory(
     report["resampled"] = not on_grid
     if on_model_grid or on_grid:
         out_t, out_p, out_v, out_a = grid, gp.copy(), gv.copy(), ga.copy()
-        out_p[:, cols], out_v[:, cols] = cmd_pos, cmd_vel
+        out_p[:, cols], out_v[:, cols], out_a[:, cols] = cmd_pos, cmd_vel, cmd_acc
     else:
         out_t = times
         out_p = pos.copy()
@@ -231,6 +232,7 @@ def rewrite_trajectory(
         s = np.clip((times - grid[k]) / dt, 0.0, 1.0)[:, None]
         out_p[:, cols] = p
         out_v[:, cols] = cmd_vel[k] + s * (cmd_vel[k + 1] - cmd_vel[k])
+        out_a[:, cols] = cmd_acc[k] + s * (cmd_acc[k + 1] - cmd_acc[k])
     _clamp(model, out_p, out_v, out_a, cols, report, raw)
     result = [
         {

@@ -182,6 +182,7 @@ impl Model {
     ) -> PyResult<(
         Bound<'py, PyArray2<f64>>,
         Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
         Bound<'py, PyDict>,
     )> {
         let n = self.file.joints.len();
@@ -208,6 +209,7 @@ impl Model {
         Ok((
             rows(&cmd.pos).into_pyarray(py),
             rows(&cmd.vel).into_pyarray(py),
+            rows(&cmd.acc).into_pyarray(py),
             report_dict(py, &report)?,
         ))
     }

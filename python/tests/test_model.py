@@ -14,8 +14,8 @@ def cli_feedforward(cli, model_path, tmp_path, pos, vel, acc, *flags):
     src, out = tmp_path / "desired.csv", tmp_path / "commands.csv"
     write_csv(src, m.joints, pos, vel, acc)
     p = run(cli, "feedforward", "--model", model_path, "--in", src, "--out", out, "--allow-clamp", *flags)
-    _, cp, cv, _ = read_csv(out, len(m.joints))
-    return cp, cv, p.stderr
+    _, cp, cv, ca = read_csv(out, len(m.joints))
+    return cp, cv, ca, p.stderr
 
 
 def test_metadata_is_the_model_files(model_path):
@@ -32,15 +32,22 @@ def test_metadata_is_the_model_files(model_path):
 def test_feedforward_gives_the_commands_numbers_bit_for_bit(cli, model_path, tmp_path, raw):
     pos, vel, acc = desired()
     m = foresight.Model(model_path)
-    cp, cv, report = m.feedforward(pos, vel, acc, raw=raw)
-    want_p, want_v, stderr = cli_feedforward(cli, model_path, tmp_path, pos, vel, acc, *(["--raw"] if raw else []))
-    assert cp.shape == pos.shape and cv.shape == vel.shape
-    assert np.array_equal(cp, want_p) and np.array_equal(cv, want_v)
+    cp, cv, ca, report = m.feedforward(pos, vel, acc, raw=raw)
+    want_p, want_v, want_a, stderr = cli_feedforward(cli, model_path, tmp_path, pos, vel, acc, *(["--raw"] if raw else []))
+    assert cp.shape == pos.shape and cv.shape == vel.shape and ca.shape == acc.shape
+    assert np.array_equal(cp, want_p) and np.array_equal(cv, want_v) and np.array_equal(ca, want_a)
     # A real correction, not the desired trajectory passed through.
     assert 1e-4 < np.abs(cp - pos).max() < 0.5
     if raw:
         assert report["checked"] is False and report["total"] == 0
+        assert np.array_equal(ca, acc)
     else:
+        # The acceleration matches the velocity command: the desired one plus numpy's
+        # differences of the velocity correction (central inside, one-sided at the ends; no
+        # limit clamps an acceleration: Baxter's model file knows no acceleration limit).
+        assert all(lim.get("acceleration") is None for lim in m.limits)
+        assert np.allclose(ca, acc + np.gradient(cv - vel, m.dt, axis=0), rtol=0, atol=1e-9)
+        assert not np.allclose(ca, acc)
         said = re.search(r"Savitzky-Golay window (\d+), order 3; (\d+) values clamped", stderr)
         assert said, stderr
         assert (report["filter_window"], report["total"]) == (int(said[1]), int(said[2]))
@@ -61,7 +68,7 @@ def test_raw_commands_outside_the_joint_limits_are_refused_as_by_the_command(cli
     p = run(cli, "feedforward", "--raw", "--model", model_path, "--in", src, "--out", out, check=False)
     assert p.returncode != 0 and "outside its limits" in p.stderr and not out.exists()
     # Clamped (not raw), the same input gives commands inside the limits.
-    cp, _, report = m.feedforward(pos, vel, acc)
+    cp, _, _, report = m.feedforward(pos, vel, acc)
     assert report["total"] > 0 and cp[:, 0].max() <= s0["upper"]
 
 
@@ -105,7 +112,7 @@ def test_non_contiguous_and_float_views_give_the_same_numbers(model_path):
     a = m.feedforward(pos, vel, acc)
     wide = [np.repeat(x, 2, axis=1)[:, ::2] for x in (pos, vel, acc)]
     b = m.feedforward(*wide)
-    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+    assert all(np.array_equal(x, y) for x, y in zip(a[:3], b[:3]))
 
 
 def cli_error(cli, *args):
@@ -154,7 +161,7 @@ def test_bad_arrays_are_value_errors(model_path):
 def test_a_stream_gives_the_raw_commands_clamped_and_restarts(model_path):
     m = foresight.Model(model_path)
     pos, vel, acc = desired()
-    raw_p, raw_v, _ = m.feedforward(pos, vel, acc, raw=True)
+    raw_p, raw_v, _, _ = m.feedforward(pos, vel, acc, raw=True)
     s = m.stream()
     assert (s.window_len, s.command_len, s.lookahead) == (42, 14, 1)
     for _ in range(2):

@@ -35,11 +35,11 @@ def test_points_on_the_models_grid_give_feedforward_exactly(model_path):
     pos, vel, acc = desired()
     times = np.arange(80) * m.dt
     pts, report = ros.rewrite_trajectory(m, points_of(pos, vel, acc, times), m.joints)
-    cp, cv, want = m.feedforward(pos, vel, acc)
+    cp, cv, ca, want = m.feedforward(pos, vel, acc)
     assert report["resampled"] is False and report["total"] == want["total"]
     assert np.array_equal([p["positions"] for p in pts], cp)
     assert np.array_equal([p["velocities"] for p in pts], cv)
-    assert np.array_equal([p["accelerations"] for p in pts], acc)
+    assert np.array_equal([p["accelerations"] for p in pts], ca)
     assert [ros.seconds(p["time_from_start"]) for p in pts] == pytest.approx(times, abs=1e-9)
 
 

@@ -18,13 +18,17 @@
 //!    for and leaves the desired trajectory exact: on 40 held-out Baxter motions the same
 //!    FIN-DWH model tracks 15 % better (BENCHMARKS.md);
 //! 2. over the last part of the final deceleration (the arm's [`GoalBlend`], from the model
-//!    file: on Baxter 0.8 × (its length − 0.4 s), 0.1 to 1.5 s) the commands are blended
+//!    file: on Baxter 0.8 × (its length − 0.5 s), 0.1 to 1.5 s) the commands are blended
 //!    smoothly back onto the desired trajectory, so the final command is exactly the goal
 //!    (θd(T−1), θ̇d(T−1)). The inner controller holds the final command until the arm
 //!    settles, and its integral action drives the arm exactly there: a learned correction,
 //!    useful while moving, would otherwise leave a standing offset at rest (a few mrad,
 //!    enough to miss Baxter's 0.5° arrival band);
-//! 3. positions are clamped into [lower, upper] and velocities into ±velocity of each joint's
+//! 3. the acceleration command is set to match the velocity command,
+//!    θ̈f = θ̈d + d/dt(θ̇f − θ̇d) ([`crate::match_acceleration`]): the inner controllers take
+//!    the acceleration into their inverse dynamics, which should compute torque for the
+//!    leading command, not for the desired motion;
+//! 4. positions are clamped into [lower, upper] and velocities into ±velocity of each joint's
 //!    limits, consistently: where a position sits on a bound, a velocity pointing further out
 //!    is set to zero; accelerations are clamped into ±acceleration where the limit has one.
 //!    Every clamp is counted in the [`ClampReport`].
@@ -33,11 +37,12 @@
 //! and is refused with [`DeployError::ForwardModel`]. The limits normally come from the model
 //! file ([`crate::ModelFile::robot`]); a caller may pass others (from a URDF or a profile).
 //!
-//! The returned [`Trajectory`] has the desired `dt` and joints; its `acc` is the desired θ̈d
-//! unchanged, since the models do not output accelerations (the paper's choice) and Baxter's
-//! inverse-dynamics feed-forward takes the planned acceleration. Non-finite values never leave:
-//! they are errors.
+//! The returned [`Trajectory`] has the desired `dt` and joints. The models output no
+//! accelerations (the paper's choice): raw commands ([`commands_raw`]) carry the desired θ̈d
+//! unchanged, processed ones the matching acceleration of step 3. Non-finite values never
+//! leave: they are errors.
 
+use crate::accel::match_acceleration;
 use crate::error::DeployError;
 use crate::net::{Net, Workspace};
 use crate::window::window;
@@ -289,7 +294,7 @@ pub fn clamp(cmd: &mut Trajectory, limits: &[JointLimit]) -> Result<ClampReport,
 }
 
 /// Commands for `desired`: model, Savitzky–Golay smoothing of the correction, goal blend,
-/// then the limit check ([`clamp`]). Wild inputs can overflow inside the filter (a sum of
+/// the matching acceleration ([`match_acceleration`]), then the limit check ([`clamp`]). Wild inputs can overflow inside the filter (a sum of
 /// values near f64::MAX); such a command is an error, never an output.
 pub fn feedforward(
     net: &Net,
@@ -307,6 +312,7 @@ pub fn feedforward(
         }
     }
     blend_goal(&mut cmd, desired, net.goal_blend());
+    match_acceleration(&mut cmd, desired);
     let mut report = clamp(&mut cmd, limits)?;
     report.filter_window = w;
     Ok((cmd, report))

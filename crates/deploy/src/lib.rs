@@ -8,12 +8,14 @@
 //! - [`Net`] + [`Workspace`] ([`net`]): the allocation-free forward pass, one window per
 //!   [`Net::step`] for streaming or a whole trajectory with [`Net::run`];
 //! - [`feedforward()`] ([`feedforward`]): desired trajectory → commands, with the
-//!   Savitzky–Golay filter, the goal blend and the joint limits;
+//!   Savitzky–Golay filter, the goal blend, the matching acceleration
+//!   ([`match_acceleration`]) and the joint limits;
 //! - [`window`]: the input window of the point t and the k points after it (6N values for the
 //!   paper's k = 1), shared with training;
 //! - [`Stepper`] ([`stream`]): one window in, one clamped command out, for a real-time loop
 //!   (no allocation, no lock, no panic).
 
+mod accel;
 pub mod arch;
 mod error;
 pub mod feedforward;
@@ -25,6 +27,7 @@ pub mod stream;
 pub mod testing;
 pub mod window;
 
+pub use accel::match_acceleration;
 pub use arch::{Arch, Init, Layout, Spec};
 pub use error::DeployError;
 pub use feedforward::{

@@ -51,6 +51,12 @@ pub enum EvalError {
         index: usize,
         source: Box<deploy::DeployError>,
     },
+    /// An ILC iteration's command failed deployment's limit check (a non-finite value).
+    #[error("ILC iteration {iteration}: {source}")]
+    Ilc {
+        iteration: usize,
+        source: Box<deploy::DeployError>,
+    },
     /// Training a model failed.
     #[error("training {method}: {source}")]
     Learn {

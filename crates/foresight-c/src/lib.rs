@@ -343,11 +343,13 @@ pub unsafe extern "C" fn fs_model_limit(
 
 /// Feed-forward commands for a desired trajectory of `samples` points, as `foresight
 /// feedforward` computes them: `pos`, `vel`, `acc` are `samples` × N row-major (rad, rad/s,
-/// rad/s²; sample t, joint j at `[t * N + j]`), sampled at the model's dt; `cmd_pos` and
-/// `cmd_vel` receive the commands in the same layout. Unless `raw`, the commands are smoothed
-/// (Savitzky–Golay), blended onto the goal and clamped into the model's joint limits, and
+/// rad/s²; sample t, joint j at `[t * N + j]`), sampled at the model's dt; `cmd_pos`,
+/// `cmd_vel` and `cmd_acc` receive the commands in the same layout. Unless `raw`, the commands
+/// are smoothed (Savitzky–Golay), blended onto the goal, given the acceleration that matches
+/// the velocity command (θ̈d + d/dt(θ̇f − θ̇d), for the controller's inverse dynamics) and
+/// clamped into the model's joint limits, and
 /// `*clamped` (when not NULL) receives the number of clamped values; `raw` gives the network's
-/// output alone (`*clamped` = 0), not clamped but refused with `FS_ERR_INVALID` when a value
+/// output alone (`*clamped` = 0, `cmd_acc` = `acc`), not clamped but refused with `FS_ERR_INVALID` when a value
 /// lies outside the joint limits. Allocates: call it outside a real-time loop.
 ///
 /// # Safety
@@ -364,6 +366,7 @@ pub unsafe extern "C" fn fs_feedforward(
     raw: bool,
     cmd_pos: *mut f64,
     cmd_vel: *mut f64,
+    cmd_acc: *mut f64,
     clamped: *mut usize,
 ) -> i32 {
     boundary(|| {
@@ -382,10 +385,11 @@ pub unsafe extern "C" fn fs_feedforward(
             )
         };
         // SAFETY: the contract.
-        let (cp, cv) = unsafe {
+        let (cp, cv, ca) = unsafe {
             (
                 slice_mut(cmd_pos, len, "cmd_pos")?,
                 slice_mut(cmd_vel, len, "cmd_vel")?,
+                slice_mut(cmd_acc, len, "cmd_acc")?,
             )
         };
         let matrix = |x: &[f64]| DMatrix::from_row_slice(samples, n, x);
@@ -402,7 +406,7 @@ pub unsafe extern "C" fn fs_feedforward(
             let (cmd, report) = feedforward(&m.net, &desired, &m.file.robot.limits)?;
             (cmd, report.total())
         };
-        for (dst, src) in [(cp, &cmd.pos), (cv, &cmd.vel)] {
+        for (dst, src) in [(cp, &cmd.pos), (cv, &cmd.vel), (ca, &cmd.acc)] {
             for (t, row) in dst.chunks_exact_mut(n.max(1)).enumerate() {
                 for (j, d) in row.iter_mut().enumerate() {
                     *d = src[(t, j)];

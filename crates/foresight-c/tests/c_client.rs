@@ -64,6 +64,7 @@ fn data(d: &Trajectory, tame: &Trajectory, m: &deploy::ModelFile) -> Vec<u8> {
         rows(&d.acc),
         rows(&ff.pos),
         rows(&ff.vel),
+        rows(&ff.acc),
         vec![report.total() as f64],
         rows(&tame.pos),
         rows(&tame.vel),

@@ -175,9 +175,16 @@ fn feedforward_maps_starts_filters_and_reports_clamps() {
     let (cmd, rep) = feedforward(&net, &d, &limits(10.0, 100.0)).unwrap();
     assert_eq!(rep.total(), 0);
     assert_eq!(rep.filter_window, 21);
-    assert_eq!(cmd.acc, d.acc, "acc carries the desired acceleration");
     let mut ws = net.workspace();
     let raw = deploy::commands_raw(&net, &mut ws, &d).unwrap();
+    assert_eq!(
+        raw.acc, d.acc,
+        "raw commands carry the desired acceleration"
+    );
+    assert_ne!(
+        cmd.acc, d.acc,
+        "processed ones the acceleration of their velocity"
+    );
     for j in 0..7 {
         assert_eq!(raw.pos[(0, j)], d.pos[(0, j)], "first command is the start");
         assert_eq!(raw.vel[(0, j)], d.vel[(0, j)]);

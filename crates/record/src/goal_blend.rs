@@ -7,14 +7,17 @@
 //! should be depends on the arm and on the motion's final deceleration D (from the last peak of
 //! the desired speed ‖θ̇d‖ over all joints to the end): the blend spans
 //! `decel_share` × (D − `decel_offset_s`), clamped into [`min_s`, `max_s`]. On Baxter that is
-//! 0.8 × (D − 0.4 s) within [0.1, 1.5] s: an abrupt stop needs the learned correction until
+//! 0.8 × (D − 0.5 s) within [0.1, 1.5] s: an abrupt stop needs the learned correction until
 //! nearly the end, a long approach needs it taken away early. Against the rule before it (half
 //! of D within [0.25, 1] s) the first such rule, 0.9 × (D − 0.5 s), settled 100 held-out
 //! motions sooner with the same tracking (the final `reproduce` over three training seeds:
 //! 0.28 → 0.18 s at the paper's window, 0.20 → 0.099 s with five points of lookahead). Once
 //! deployment's filter fitted cubics at the ends, a scan of 16 rules on evaluation seed 7
 //! chose 0.8 × (D − 0.4 s), checked on seed 1 with three models each at k = 1 and k = 5:
-//! 0.114 → 0.097 s and 0.077 → 0.064 s, the tracking the same (BENCHMARKS.md). On Sawyer,
+//! 0.114 → 0.097 s and 0.077 → 0.064 s, the tracking the same. Once feed-forward sent the
+//! acceleration matching its velocity command (`deploy::match_acceleration`), which brakes
+//! harder, the offset of 0.5 s was better again: chosen on seed 7 among six rules, checked on
+//! seed 1 (0.115 → 0.096 s at k = 1, BENCHMARKS.md). On Sawyer,
 //! whose plant lags more, a fixed 0.25 s is better.
 //!
 //! [`min_s`]: GoalBlend::min_s
@@ -35,7 +38,7 @@ pub struct BadGoalBlend {
     pub reason: &'static str,
 }
 
-/// The goal blend's length rule. Default: Baxter's (0.8 × (deceleration − 0.4 s), 0.1–1.5 s).
+/// The goal blend's length rule. Default: Baxter's (0.8 × (deceleration − 0.5 s), 0.1–1.5 s).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GoalBlend {
@@ -56,7 +59,7 @@ impl Default for GoalBlend {
     fn default() -> Self {
         Self {
             decel_share: 0.8,
-            decel_offset_s: 0.4,
+            decel_offset_s: 0.5,
             min_s: 0.1,
             max_s: 1.5,
         }
@@ -81,7 +84,7 @@ impl GoalBlend {
     /// True for the default rule. Files leave it out then, so a file without a goal blend
     /// takes the current default: Baxter files written before 2026-12-22 (which left out the
     /// rule of then, half the deceleration within 0.25–1 s) and before 2026-12-24 (0.9 × (D −
-    /// 0.5 s)) end their commands with today's rule, the one measured best for that arm.
+    /// 0.5 s), then 0.8 × (D − 0.4 s)) end their commands with today's rule, the one measured best for that arm.
     pub fn is_default(&self) -> bool {
         *self == GoalBlend::default()
     }

@@ -8,14 +8,18 @@
 //! - u_{k+1}.pos(t) = u_k.pos(t) + γ_p Q[e_k](t + λ),
 //! - u_{k+1}.vel(t) = u_k.vel(t) + γ_v Q[ė_k](t + λ),
 //!
-//! with the lead λ in samples (3, 0.15 s: the flexible joints lag the command by about that),
-//! gains γ_p = 0.15 and γ_v = 0.22, at most 30 iterations and a 15-sample Q-filter. The lead
-//! and the filter were chosen on three Baxter motions of the evaluation domain (leads 0–4,
-//! windows 7–15; smaller leads diverge after a few iterations). The gains were chosen on the
-//! 100 main motions by a scan of γ_p 0.1–0.8 and γ_v 0.15–1.5 at 20 and 30 iterations, and
-//! checked on 100 motions of another evaluation seed: small gains keep the sensor noise from
-//! building up, so they end lower than the earlier 0.6 / 0.3 at 20 iterations on every metric
-//! (Baxter: position 0.0091 → 0.0051 rad, BENCHMARKS.md). The error past
+//! with the lead λ in samples (4, 0.2 s: the flexible joints lag the command by about that),
+//! gains γ_p = 0.2 and γ_v = 0.15, at most 30 iterations and a 15-sample Q-filter. The
+//! command sent carries the acceleration that matches its velocity, as deployment's does
+//! (`deploy::match_acceleration`: Baxter's `position_w_id` feeds it to the inverse dynamics).
+//! The filter was chosen on three Baxter motions of the evaluation domain (windows 7–15). The
+//! gains were first chosen on the 100 main motions by a scan of γ_p 0.1–0.8 and γ_v 0.15–1.5
+//! at 20 and 30 iterations (small gains keep the sensor noise from building up: position
+//! 0.0091 → 0.0051 rad against the earlier 0.6 / 0.3); once the command carried the matching
+//! acceleration, a scan of 26 settings of γ_p 0.05–0.3, γ_v 0.05–0.25 and leads 2–5 on the
+//! same motions chose these, checked on 100 motions of another evaluation seed, where they
+//! beat the oracle before them on position, velocity and end effector (0.0046 → 0.0036 rad,
+//! 0.199 → 0.188 rad/s, 0.142 → 0.108 cm; BENCHMARKS.md). The error past
 //! the last point held at its last value, and Q a Savitzky–Golay filter of order 2 (zero-phase,
 //! so it adds no lag) that keeps sensor noise from accumulating. The first
 //! command is θd itself; the command's first point is never changed (the arm starts there) and
@@ -23,9 +27,9 @@
 //! command: the updates accumulate in an unblended command u_k, and the arm is sent
 //! θd + w(t)·(u_k − θd) with the learned models' per-sample share w
 //! (`record::GoalBlend::kept`), so the arm settles at the goal. Positions and velocities of
-//! both u_k and the command sent are clamped into the joint limits, each on its own (the clamp
-//! on u_k keeps the accumulation from winding up against a limit; deployment's clamp also
-//! zeroes a velocity pointing out of a position bound). Each iteration uses its own noise seed
+//! u_k are clamped into the joint limits, each on its own, which keeps the accumulation from
+//! winding up against a limit; the command sent is clamped by deployment's own rule
+//! (`deploy::clamp`). Each iteration uses its own noise seed
 //! (a repetition on a real arm sees new noise); the command with the lowest position error
 //! over the iterations is kept and then scored, like every other method, with the evaluation
 //! seed; the run stops early after three iterations without a better command.
@@ -56,9 +60,9 @@ impl Default for IlcOptions {
     fn default() -> Self {
         Self {
             iterations: 30,
-            gain_pos: 0.15,
-            gain_vel: 0.22,
-            lead: 3,
+            gain_pos: 0.2,
+            gain_vel: 0.15,
+            lead: 4,
             filter_window: 15,
             patience: 3,
         }
@@ -165,10 +169,15 @@ pub fn learn(
                 for t in 1..t_len {
                     u[(t, j)] = (u[(t, j)] + gain * f[t]).clamp(lo, hi);
                     let w = GoalBlend::kept(t, t_len, blend);
-                    c[(t, j)] = (d[(t, j)] + w * (u[(t, j)] - d[(t, j)])).clamp(lo, hi);
+                    c[(t, j)] = d[(t, j)] + w * (u[(t, j)] - d[(t, j)]);
                 }
             }
         }
+        deploy::match_acceleration(&mut command, desired);
+        deploy::clamp(&mut command, limits).map_err(|source| EvalError::Ilc {
+            iteration: k,
+            source: Box::new(source),
+        })?;
     }
     Ok(Learned {
         command: best.1,

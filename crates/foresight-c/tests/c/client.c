@@ -5,8 +5,9 @@
  *
  * Usage: client MODEL FORWARD_MODEL DATA
  * DATA: uint64 T, uint64 N, then doubles: pos, vel, acc (T x N each), feed-forward cmd_pos,
- * cmd_vel (T x N each), its clamp count, a second desired pos, vel, acc inside the joint
- * limits and its raw cmd_pos, raw cmd_vel (T x N each), the streamed commands ((T - 1) x 2N),
+ * cmd_vel, cmd_acc (T x N each), its clamp count, a second desired pos, vel, acc inside the
+ * joint limits and its raw cmd_pos, raw cmd_vel (T x N each; the raw cmd_acc is the desired
+ * acc), the streamed commands ((T - 1) x 2N),
  * their clamp count. The first trajectory swings past the limits: its raw commands are
  * refused. */
 
@@ -61,7 +62,8 @@ int main(int argc, char **argv) {
     }
     size_t t_len = (size_t)dims[0], n = (size_t)dims[1], tn = t_len * n;
     double *pos = take(f, tn), *vel = take(f, tn), *acc = take(f, tn);
-    double *ff_pos = take(f, tn), *ff_vel = take(f, tn), *ff_clamped = take(f, 1);
+    double *ff_pos = take(f, tn), *ff_vel = take(f, tn), *ff_acc = take(f, tn);
+    double *ff_clamped = take(f, 1);
     double *tame_pos = take(f, tn), *tame_vel = take(f, tn), *tame_acc = take(f, tn);
     double *raw_pos = take(f, tn), *raw_vel = take(f, tn);
     double *steps = take(f, (t_len - 1) * 2 * n), *step_clamped = take(f, 1);
@@ -82,22 +84,31 @@ int main(int argc, char **argv) {
 
     /* Feed-forward over a buffer, filtered and raw. */
     double *cmd_pos = malloc(tn * sizeof(double)), *cmd_vel = malloc(tn * sizeof(double));
+    double *cmd_acc = malloc(tn * sizeof(double));
     size_t clamped = 12345;
-    CHECK(fs_feedforward(model, t_len, pos, vel, acc, false, cmd_pos, cmd_vel, &clamped) == FS_OK,
+    CHECK(fs_feedforward(model, t_len, pos, vel, acc, false, cmd_pos, cmd_vel, cmd_acc,
+                         &clamped) == FS_OK,
           "feedforward");
-    CHECK(same(cmd_pos, ff_pos, tn) && same(cmd_vel, ff_vel, tn), "feedforward commands");
+    CHECK(same(cmd_pos, ff_pos, tn) && same(cmd_vel, ff_vel, tn) && same(cmd_acc, ff_acc, tn),
+          "feedforward commands");
+    CHECK(!same(cmd_acc, acc, tn), "feedforward's acceleration matches its velocity command");
     CHECK((double)clamped == ff_clamped[0] && clamped > 0, "feedforward clamp count");
-    CHECK(fs_feedforward(model, t_len, pos, vel, acc, true, cmd_pos, cmd_vel, &clamped) ==
+    CHECK(fs_feedforward(model, t_len, pos, vel, acc, true, cmd_pos, cmd_vel, cmd_acc,
+                         &clamped) ==
                   FS_ERR_INVALID && says("outside its limits"),
           "raw commands outside the limits refused");
     CHECK(fs_feedforward(model, t_len, tame_pos, tame_vel, tame_acc, true, cmd_pos, cmd_vel,
-                         &clamped) == FS_OK,
+                         cmd_acc, &clamped) == FS_OK,
           "raw feedforward");
-    CHECK(same(cmd_pos, raw_pos, tn) && same(cmd_vel, raw_vel, tn) && clamped == 0,
+    CHECK(same(cmd_pos, raw_pos, tn) && same(cmd_vel, raw_vel, tn) &&
+              same(cmd_acc, tame_acc, tn) && clamped == 0,
           "raw commands");
-    CHECK(fs_feedforward(model, t_len, pos, NULL, acc, false, cmd_pos, cmd_vel, NULL) ==
+    CHECK(fs_feedforward(model, t_len, pos, NULL, acc, false, cmd_pos, cmd_vel, cmd_acc, NULL) ==
                   FS_ERR_NULL && says("argument `vel` is NULL"),
           "NULL velocities");
+    CHECK(fs_feedforward(model, t_len, pos, vel, acc, false, cmd_pos, cmd_vel, NULL, NULL) ==
+                  FS_ERR_NULL && says("argument `cmd_acc` is NULL"),
+          "NULL acceleration output");
 
     /* Streaming: pass 0 by windows, pass 1 by samples; both from rest. */
     FsStepper *stepper = NULL;
@@ -150,7 +161,7 @@ int main(int argc, char **argv) {
     CHECK(fs_stepper_new(fin, &fin_stepper) == FS_ERR_FORWARD_MODEL && fin_stepper == NULL &&
               says("forward model"),
           "a forward model streams no commands");
-    CHECK(fs_feedforward(fin, t_len, pos, vel, acc, false, cmd_pos, cmd_vel, NULL) ==
+    CHECK(fs_feedforward(fin, t_len, pos, vel, acc, false, cmd_pos, cmd_vel, cmd_acc, NULL) ==
               FS_ERR_FORWARD_MODEL,
           "a forward model gives no feed-forward");
 
@@ -160,9 +171,9 @@ int main(int argc, char **argv) {
     fs_model_free(NULL);
     fs_stepper_free(NULL);
     printf("c client: %d passed, %d failed\n", checks - failures, failures);
-    free(pos), free(vel), free(acc), free(ff_pos), free(ff_vel), free(ff_clamped);
+    free(pos), free(vel), free(acc), free(ff_pos), free(ff_vel), free(ff_acc), free(ff_clamped);
     free(tame_pos), free(tame_vel), free(tame_acc), free(raw_pos), free(raw_vel);
     free(steps), free(step_clamped);
-    free(cmd_pos), free(cmd_vel), free(window), free(cmd);
+    free(cmd_pos), free(cmd_vel), free(cmd_acc), free(window), free(cmd);
     return failures == 0 ? 0 : 1;
 }
