@@ -75,6 +75,23 @@ def test_other_times_are_resampled_there_and_back(model_path):
     assert len(dense) == int(np.ceil(times[-1] / m.dt - 1e-9)) + 1
 
 
+def test_off_grid_points_get_the_command_accelerations_of_the_model_grid(model_path):
+    """Points every 2 dt (not the model's grid, so resampled): each one falls on a grid sample,
+    where the returned acceleration is feed-forward's matching acceleration of the resampled
+    desired trajectory, not the desired acceleration passed through."""
+    m = foresight.Model(model_path)
+    pos, vel, acc = desired()
+    fine_t = np.arange(80) * m.dt
+    times, k = fine_t[::2], np.arange(0, 80, 2)
+    pts, report = ros.rewrite_trajectory(m, points_of(pos[k], vel[k], acc[k], times), m.joints)
+    assert report["resampled"] is True
+    gp, gv, ga = ros.resample(times, pos[k], vel[k], acc[k], fine_t[: k[-1] + 1])
+    _, _, ca, _ = m.feedforward(gp, gv, ga)
+    got = np.array([p["accelerations"] for p in pts])
+    assert np.allclose(got, ca[k], rtol=0, atol=1e-9)
+    assert np.abs(got - acc[k]).max() > 1e-3
+
+
 def test_resampled_commands_never_leave_the_joint_limits(model_path):
     """Moves that end near, on or past a joint's upper bound, at irregular times: the cubic back
     onto those times overshoots the bound between commands, so the final clamp must catch it.

@@ -444,5 +444,19 @@ fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
         let row = |m: &nalgebra::DMatrix<f64>| m.row(last).iter().copied().collect::<Vec<f64>>();
         assert_eq!(row(&l.command.pos), row(&m.traj.pos));
         assert_eq!(row(&l.command.vel), row(&m.traj.vel));
+        // Its acceleration matches its velocity, as deployment's: θ̈d plus the central
+        // difference of the velocity correction (Baxter's limits carry no acceleration bound).
+        let (c, d) = (&l.command, &m.traj);
+        let corr = |t: usize, j: usize| c.vel[(t, j)] - d.vel[(t, j)];
+        for t in 1..last {
+            for j in 0..7 {
+                let rate = (corr(t + 1, j) - corr(t - 1, j)) / (2.0 * d.dt);
+                assert!(
+                    (c.acc[(t, j)] - d.acc[(t, j)] - rate).abs() < 1e-9,
+                    "t {t}, joint {j}"
+                );
+            }
+        }
+        assert!((0..=last).any(|t| c.acc[(t, 0)] != d.acc[(t, 0)]));
     }
 }

@@ -1,12 +1,13 @@
 //! `foresight feedforward`: desired trajectory CSV in, feed-forward command CSV out.
 //!
 //! The CSV format is `traj::csv` (both directions; the input's time base is kept). In the
-//! output, `_pos`/`_vel` are the commands θf, θ̇f and `_acc` is the desired θ̈d (clamped to
-//! the acceleration limit where one is known). Commands are smoothed (Savitzky–Golay, window
-//! 21, order 3: the paper's smoothing, with cubic end fits), blended onto the goal over the model's goal blend (the arm's, from its
-//! profile), and checked against the joint limits recorded in the model file (or `--urdf`'s). An output in which more than
+//! output, `_pos`/`_vel`/`_acc` are the commands θf, θ̇f, θ̈f. Commands are smoothed
+//! (Savitzky–Golay, window 21, order 3: the paper's smoothing, with cubic end fits), blended
+//! onto the goal over the model's goal blend (the arm's, from its profile), given the
+//! acceleration matching the velocity command (`deploy::match_acceleration`), and checked against the joint limits recorded in the model file (or `--urdf`'s). An output in which more than
 //! `--max-clamp` of the values had to be clamped is refused unless `--allow-clamp` is given.
-//! `--raw` skips the filter, the goal blend and the clamping, and says so; a raw command
+//! `--raw` skips the filter, the goal blend, the matching acceleration (`_acc` is then θ̈d) and
+//! the clamping, and says so; a raw command
 //! outside the joint limits is refused, since nothing Foresight writes for a robot leaves them.
 
 use deploy::{feedforward, feedforward_raw, DeployError, ModelFile, Net};
@@ -35,8 +36,8 @@ pub struct Args {
     /// Tip link of the chain in --urdf.
     #[arg(long)]
     tip: Option<String>,
-    /// Raw model output: no Savitzky–Golay filter, no goal blend, no clamping (a value outside
-    /// the joint limits is refused).
+    /// Raw model output: no Savitzky–Golay filter, no goal blend, no matching acceleration, no
+    /// clamping (a value outside the joint limits is refused).
     #[arg(long)]
     raw: bool,
     /// Write the output even when more than --max-clamp of the values were clamped.
@@ -106,7 +107,8 @@ pub fn run(args: &Args) -> Result<(), FeedforwardCmdError> {
     let desired = traj::csv::read(&args.input)?;
     let cmd = if args.raw {
         eprintln!(
-            "feedforward: --raw: no Savitzky-Golay filter, no goal blend and no clamping; a \
+            "feedforward: --raw: no Savitzky-Golay filter, no goal blend, no matching \
+             acceleration and no clamping; a \
              value outside the joint limits is refused"
         );
         feedforward_raw(&net, &desired.traj, &limits(args, &model)?)?

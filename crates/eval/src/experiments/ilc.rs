@@ -16,7 +16,7 @@
 //! gains were first chosen on the 100 main motions by a scan of γ_p 0.1–0.8 and γ_v 0.15–1.5
 //! at 20 and 30 iterations (small gains keep the sensor noise from building up: position
 //! 0.0091 → 0.0051 rad against the earlier 0.6 / 0.3); once the command carried the matching
-//! acceleration, a scan of 26 settings of γ_p 0.05–0.3, γ_v 0.05–0.25 and leads 2–5 on the
+//! acceleration, a scan of 31 settings of γ_p 0.05–0.3, γ_v 0.05–0.25 and leads 2–5 on the
 //! same motions chose these, checked on 100 motions of another evaluation seed, where they
 //! beat the oracle before them on position, velocity and end effector (0.0046 → 0.0036 rad,
 //! 0.199 → 0.188 rad/s, 0.142 → 0.108 cm; BENCHMARKS.md). The error past
