@@ -418,12 +418,18 @@ fn the_quick_protocol_runs_end_to_end_and_writes_a_report() {
 
 #[test]
 fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
+    use eval::experiments::ilc::{learn, IlcOptions, Law};
     let profile = Profile::baxter();
     let motions = eval::calibrate::eval_motions(&profile, 2, 1.0, SEED).unwrap();
     let sim = sim::Simulator::new(&profile, 0.0).unwrap();
-    let opts = eval::experiments::ilc::IlcOptions::default();
+    let opts = IlcOptions::default();
+    assert_eq!(opts.laws, [Law::MATCHING, Law::DESIRED_ACC]);
+    let only = |law: Law| IlcOptions {
+        laws: vec![law],
+        ..IlcOptions::default()
+    };
     for m in &motions {
-        let l = eval::experiments::ilc::learn(&sim, &m.traj, m.speed, 7, &opts).unwrap();
+        let l = learn(&sim, &m.traj, m.speed, 7, &opts).unwrap();
         let first = l.history[0];
         let best = l.history.iter().cloned().fold(f64::INFINITY, f64::min);
         // Iteration 0 sends the desired trajectory: the baseline.
@@ -444,9 +450,13 @@ fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
         let row = |m: &nalgebra::DMatrix<f64>| m.row(last).iter().copied().collect::<Vec<f64>>();
         assert_eq!(row(&l.command.pos), row(&m.traj.pos));
         assert_eq!(row(&l.command.vel), row(&m.traj.vel));
-        // Its acceleration matches its velocity, as deployment's: θ̈d plus the central
-        // difference of the velocity correction (Baxter's limits carry no acceleration bound).
-        let (c, d) = (&l.command, &m.traj);
+        // Each law alone: its acceleration is the matching one (θ̈d plus the central
+        // difference of the velocity correction) or θ̈d itself (Baxter's limits carry no
+        // acceleration bound). The default runs the matching law first, with the same noise,
+        // so its history starts with that law's alone, and it keeps the best over both laws.
+        let d = &m.traj;
+        let matching = learn(&sim, d, m.speed, 7, &only(Law::MATCHING)).unwrap();
+        let c = &matching.command;
         let corr = |t: usize, j: usize| c.vel[(t, j)] - d.vel[(t, j)];
         for t in 1..last {
             for j in 0..7 {
@@ -458,5 +468,14 @@ fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
             }
         }
         assert!((0..=last).any(|t| c.acc[(t, 0)] != d.acc[(t, 0)]));
+        let desired_acc = learn(&sim, d, m.speed, 7, &only(Law::DESIRED_ACC)).unwrap();
+        assert_eq!(desired_acc.command.acc, d.acc);
+        assert_eq!(l.history[..matching.history.len()], matching.history[..]);
+        let min = |h: &[f64]| h.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert_eq!(
+            best,
+            min(&matching.history).min(min(&l.history[matching.history.len()..]))
+        );
+        assert!(best <= min(&matching.history) && best < first);
     }
 }

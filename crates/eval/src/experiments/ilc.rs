@@ -8,18 +8,25 @@
 //! - u_{k+1}.pos(t) = u_k.pos(t) + γ_p Q[e_k](t + λ),
 //! - u_{k+1}.vel(t) = u_k.vel(t) + γ_v Q[ė_k](t + λ),
 //!
-//! with the lead λ in samples (4, 0.2 s: the flexible joints lag the command by about that),
-//! gains γ_p = 0.2 and γ_v = 0.15, at most 30 iterations and a 15-sample Q-filter. The
-//! command sent carries the acceleration that matches its velocity, as deployment's does
-//! (`deploy::match_acceleration`: Baxter's `position_w_id` feeds it to the inverse dynamics).
+//! with the lead λ in samples, at most 30 iterations and a 15-sample Q-filter. Two laws run on
+//! every motion, each from the desired trajectory, and the better command over both is kept,
+//! since neither is the better one on both built-in arms:
+//! - [`Law::MATCHING`]: λ = 4 (0.2 s), γ_p = 0.2, γ_v = 0.15, and the command sent carries the
+//!   acceleration that matches its velocity, as deployment's does
+//!   (`deploy::match_acceleration`: the arm's server feeds it to the inverse dynamics). A scan
+//!   of 31 settings of γ_p 0.05–0.3, γ_v 0.05–0.25 and leads 2–5 on Baxter's 100 main motions
+//!   chose it, checked on 100 motions of another evaluation seed, where it beat the law below
+//!   on position, velocity and end effector (0.0046 → 0.0036 rad, 0.199 → 0.188 rad/s, 0.142
+//!   → 0.108 cm);
+//! - [`Law::DESIRED_ACC`]: λ = 3 (0.15 s), γ_p = 0.15, γ_v = 0.22, θ̈d passed through: the
+//!   oracle before the matching acceleration, chosen by a scan of γ_p 0.1–0.8 and γ_v 0.15–1.5
+//!   at 20 and 30 iterations (small gains keep the sensor noise from building up: position
+//!   0.0091 → 0.0051 rad against the earlier 0.6 / 0.3). On Sawyer, whose plant lags more, it
+//!   is the better one: 0.0076 rad against 0.0094 for the law above (leads 3–6 tried with the
+//!   matching acceleration; BENCHMARKS.md).
+//!
 //! The filter was chosen on three Baxter motions of the evaluation domain (windows 7–15). The
-//! gains were first chosen on the 100 main motions by a scan of γ_p 0.1–0.8 and γ_v 0.15–1.5
-//! at 20 and 30 iterations (small gains keep the sensor noise from building up: position
-//! 0.0091 → 0.0051 rad against the earlier 0.6 / 0.3); once the command carried the matching
-//! acceleration, a scan of 31 settings of γ_p 0.05–0.3, γ_v 0.05–0.25 and leads 2–5 on the
-//! same motions chose these, checked on 100 motions of another evaluation seed, where they
-//! beat the oracle before them on position, velocity and end effector (0.0046 → 0.0036 rad,
-//! 0.199 → 0.188 rad/s, 0.142 → 0.108 cm; BENCHMARKS.md). The error past
+//! error past
 //! the last point held at its last value, and Q a Savitzky–Golay filter of order 2 (zero-phase,
 //! so it adds no lag) that keeps sensor noise from accumulating. The first
 //! command is θd itself; the command's first point is never changed (the arm starts there) and
@@ -29,30 +36,58 @@
 //! (`record::GoalBlend::kept`), so the arm settles at the goal. Positions and velocities of
 //! u_k are clamped into the joint limits, each on its own, which keeps the accumulation from
 //! winding up against a limit; the command sent is clamped by deployment's own rule
-//! (`deploy::clamp`). Each iteration uses its own noise seed
-//! (a repetition on a real arm sees new noise); the command with the lowest position error
-//! over the iterations is kept and then scored, like every other method, with the evaluation
-//! seed; the run stops early after three iterations without a better command.
+//! (`deploy::clamp`). Each execution uses its own noise seed (a repetition on a real arm sees
+//! new noise); the command with the lowest position error over the iterations of both laws is
+//! kept and then scored, like every other method, with the evaluation seed; a law stops early
+//! after three iterations without a better command of its own.
 
 use crate::EvalError;
 use record::GoalBlend;
 use sim::{ExecuteOptions, Mode, Simulator};
 use traj::{SavGol, Trajectory};
 
-/// Settings of the ILC oracle.
+/// One learning law of the oracle: its gains, its phase lead and the acceleration it sends.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct IlcOptions {
-    /// Executions of each motion at most.
-    pub iterations: usize,
+pub struct Law {
     /// Learning gain on the position error.
     pub gain_pos: f64,
     /// Learning gain on the velocity error.
     pub gain_vel: f64,
     /// Phase lead (samples).
     pub lead: usize,
+    /// Whether the command sent carries the acceleration matching its velocity
+    /// (`deploy::match_acceleration`), or the desired θ̈d.
+    pub matching_acc: bool,
+}
+
+impl Law {
+    /// γ_p 0.2, γ_v 0.15, lead 4 samples, matching acceleration: the better law on Baxter.
+    pub const MATCHING: Law = Law {
+        gain_pos: 0.2,
+        gain_vel: 0.15,
+        lead: 4,
+        matching_acc: true,
+    };
+    /// γ_p 0.15, γ_v 0.22, lead 3 samples, θ̈d passed through: the better law on Sawyer.
+    pub const DESIRED_ACC: Law = Law {
+        gain_pos: 0.15,
+        gain_vel: 0.22,
+        lead: 3,
+        matching_acc: false,
+    };
+}
+
+/// Settings of the ILC oracle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IlcOptions {
+    /// Executions of each motion at most, per law.
+    pub iterations: usize,
+    /// The laws run on each motion, each from the desired trajectory; the command with the
+    /// lowest position error over all of them is kept.
+    pub laws: Vec<Law>,
     /// Savitzky–Golay window of the Q-filter (samples, odd), order 2.
     pub filter_window: usize,
-    /// Stop after this many iterations without a new lowest position error.
+    /// Stop a law after this many iterations without a new lowest position error.
     pub patience: usize,
 }
 
@@ -60,9 +95,7 @@ impl Default for IlcOptions {
     fn default() -> Self {
         Self {
             iterations: 30,
-            gain_pos: 0.2,
-            gain_vel: 0.15,
-            lead: 4,
+            laws: vec![Law::MATCHING, Law::DESIRED_ACC],
             filter_window: 15,
             patience: 3,
         }
@@ -89,8 +122,8 @@ fn pos_error(desired: &Trajectory, achieved: &Trajectory) -> f64 {
         / t as f64
 }
 
-/// Runs ILC on `desired` (speed `speed` rad/s) on `sim`; execution k gets noise seed
-/// `seed ^ (k + 1)·φ`.
+/// Runs ILC on `desired` (speed `speed` rad/s) on `sim`, each law of `opts` in turn; the n-th
+/// execution over all laws gets noise seed `seed ^ (n + 1)·φ`.
 pub fn learn(
     sim: &Simulator,
     desired: &Trajectory,
@@ -102,82 +135,89 @@ pub fn learn(
     let largest_odd = if t_len % 2 == 1 { t_len } else { t_len - 1 };
     let sg = SavGol::new(opts.filter_window.min(largest_odd).max(3), 2)?;
     let blend = sim.profile().goal_blend.samples(desired);
-    // u_k, the unblended command the updates accumulate in, and the command sent.
-    let mut raw = desired.clone();
-    let mut command = desired.clone();
-    let mut best = (f64::INFINITY, command.clone());
-    let mut history = Vec::with_capacity(opts.iterations);
+    let limits = sim.arm().limits();
+    let mut best = (f64::INFINITY, desired.clone());
+    let mut history = Vec::with_capacity(opts.iterations * opts.laws.len());
     let (mut e, mut f) = (vec![0.0; t_len], vec![0.0; t_len]);
-    let mut since_best = 0;
-    for k in 0..opts.iterations {
-        let s = seed ^ (k as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-        let run = sim
-            .run(
-                Mode::PositionWId,
-                desired,
-                &command,
-                speed,
-                s,
-                ExecuteOptions::default(),
-            )
-            .map_err(|source| EvalError::Plant {
-                what: format!("ILC iteration {k}"),
+    for law in &opts.laws {
+        // u_k, the unblended command the updates accumulate in, and the command sent.
+        let mut raw = desired.clone();
+        let mut command = desired.clone();
+        let (mut law_best, mut since_best) = (f64::INFINITY, 0);
+        for _ in 0..opts.iterations {
+            let n = history.len();
+            let s = seed ^ (n as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            let run = sim
+                .run(
+                    Mode::PositionWId,
+                    desired,
+                    &command,
+                    speed,
+                    s,
+                    ExecuteOptions::default(),
+                )
+                .map_err(|source| EvalError::Plant {
+                    what: format!("ILC iteration {n}"),
+                    source: Box::new(source),
+                })?;
+            let a = &run.recording.achieved;
+            let err = pos_error(desired, a);
+            history.push(err);
+            if err < best.0 {
+                best = (err, command.clone());
+            }
+            if err < law_best {
+                (law_best, since_best) = (err, 0);
+            } else {
+                since_best += 1;
+                if since_best >= opts.patience {
+                    break;
+                }
+            }
+            for (gain, d, m, u, c, pos) in [
+                (
+                    law.gain_pos,
+                    &desired.pos,
+                    &a.pos,
+                    &mut raw.pos,
+                    &mut command.pos,
+                    true,
+                ),
+                (
+                    law.gain_vel,
+                    &desired.vel,
+                    &a.vel,
+                    &mut raw.vel,
+                    &mut command.vel,
+                    false,
+                ),
+            ] {
+                for (j, l) in limits.iter().enumerate() {
+                    let (lo, hi) = if pos {
+                        (l.lower, l.upper)
+                    } else {
+                        (-l.velocity, l.velocity)
+                    };
+                    for (t, et) in e.iter_mut().enumerate() {
+                        let r = (t + law.lead).min(t_len - 1);
+                        *et = d[(r, j)] - m[(r, j)];
+                    }
+                    sg.apply(&e, &mut f)?;
+                    for t in 1..t_len {
+                        u[(t, j)] = (u[(t, j)] + gain * f[t]).clamp(lo, hi);
+                        let w = GoalBlend::kept(t, t_len, blend);
+                        c[(t, j)] = d[(t, j)] + w * (u[(t, j)] - d[(t, j)]);
+                    }
+                }
+            }
+            if law.matching_acc {
+                deploy::match_acceleration(&mut command, desired);
+            }
+            deploy::clamp(&mut command, limits).map_err(|source| EvalError::Ilc {
+                iteration: n,
                 source: Box::new(source),
             })?;
-        let a = &run.recording.achieved;
-        let err = pos_error(desired, a);
-        history.push(err);
-        if err < best.0 {
-            best = (err, command.clone());
-            since_best = 0;
-        } else {
-            since_best += 1;
-            if since_best >= opts.patience {
-                break;
-            }
         }
-        let limits = sim.arm().limits();
-        for (gain, d, m, u, c, pos) in [
-            (
-                opts.gain_pos,
-                &desired.pos,
-                &a.pos,
-                &mut raw.pos,
-                &mut command.pos,
-                true,
-            ),
-            (
-                opts.gain_vel,
-                &desired.vel,
-                &a.vel,
-                &mut raw.vel,
-                &mut command.vel,
-                false,
-            ),
-        ] {
-            for (j, l) in limits.iter().enumerate() {
-                let (lo, hi) = if pos {
-                    (l.lower, l.upper)
-                } else {
-                    (-l.velocity, l.velocity)
-                };
-                for (t, et) in e.iter_mut().enumerate() {
-                    let r = (t + opts.lead).min(t_len - 1);
-                    *et = d[(r, j)] - m[(r, j)];
-                }
-                sg.apply(&e, &mut f)?;
-                for t in 1..t_len {
-                    u[(t, j)] = (u[(t, j)] + gain * f[t]).clamp(lo, hi);
-                    let w = GoalBlend::kept(t, t_len, blend);
-                    c[(t, j)] = d[(t, j)] + w * (u[(t, j)] - d[(t, j)]);
-                }
-            }
-        }
-        deploy::match_acceleration(&mut command, desired);
-        deploy::clamp(&mut command, limits).map_err(|source| EvalError::Ilc {
-            iteration: k,
-            source: Box::new(source),
-        })?;
     }
     Ok(Learned {
         command: best.1,
