@@ -22,8 +22,7 @@ the cubic through the commanded positions and velocities, velocities and acceler
 linearly.
 
 The cubic can overshoot a bound between two commands that sit near it, so the model joints'
-positions, velocities and accelerations
-in the returned points are clamped into the model's joint limits last, by feed-forward's own
+positions, velocities and accelerations in the returned points are clamped into the model's joint limits last, by feed-forward's own
 rule (:meth:`Model.clamp`), and the values that pass changed are counted in the report as
 ``final_clamped``, apart from feed-forward's own counts on the model grid (an acceleration
 beyond its limit is counted in both). With ``raw=True`` nothing is clamped: a value outside
@@ -180,7 +179,8 @@ def rewrite_trajectory(
     ``model.dt`` seconds instead of one per input point.
 
     Returns ``(points, report)``: dicts with ``positions`` (rad), ``velocities`` (rad/s),
-    ``accelerations`` (rad/s², the command accelerations of :meth:`Model.feedforward`) in ``joint_names`` order and ``time_from_start`` as ``{"sec", "nanosec"}``; and the
+    ``accelerations`` (rad/s², the command accelerations of :meth:`Model.feedforward`) in
+    ``joint_names`` order and ``time_from_start`` as ``{"sec", "nanosec"}``; and the
     clamp report of :meth:`Model.feedforward` with ``resampled`` and ``final_clamped`` (module
     docs) added. Raises ValueError for a point list the model cannot take (fewer than two
     points, times not increasing, a model joint missing), and with ``raw`` for a value outside
@@ -231,8 +231,7 @@ def rewrite_trajectory(
         k = np.clip(np.searchsorted(grid, times, side="right") - 1, 0, len(grid) - 2)
         s = np.clip((times - grid[k]) / dt, 0.0, 1.0)[:, None]
         out_p[:, cols] = p
-        out_v[:, cols] = cmd_vel[k] + s * (cmd_vel[k + 1] - cmd_vel[k])
-        out_a[:, cols] = cmd_acc[k] + s * (cmd_acc[k + 1] - cmd_acc[k])
+        out_v[:, cols], out_a[:, cols] = (x[k] + s * (x[k + 1] - x[k]) for x in (cmd_vel, cmd_acc))
     _clamp(model, out_p, out_v, out_a, cols, report, raw)
     result = [
         {

@@ -294,8 +294,9 @@ pub fn clamp(cmd: &mut Trajectory, limits: &[JointLimit]) -> Result<ClampReport,
 }
 
 /// Commands for `desired`: model, Savitzky–Golay smoothing of the correction, goal blend,
-/// the matching acceleration ([`match_acceleration`]), then the limit check ([`clamp`]). Wild inputs can overflow inside the filter (a sum of
-/// values near f64::MAX); such a command is an error, never an output.
+/// the matching acceleration ([`match_acceleration`]), then the limit check ([`clamp`]). Wild
+/// inputs can overflow inside the filter (a sum of values near f64::MAX); such a command is an
+/// error, never an output.
 pub fn feedforward(
     net: &Net,
     desired: &Trajectory,

@@ -17,8 +17,8 @@
 //! 0.114 → 0.097 s and 0.077 → 0.064 s, the tracking the same. Once feed-forward sent the
 //! acceleration matching its velocity command (`deploy::match_acceleration`), which brakes
 //! harder, the offset of 0.5 s was better again: chosen on seed 7 among six rules, checked on
-//! seed 1 (0.115 → 0.096 s at k = 1, BENCHMARKS.md). On Sawyer,
-//! whose plant lags more, a fixed 0.25 s is better.
+//! seed 1 (0.115 → 0.096 s at k = 1, BENCHMARKS.md). On Sawyer, whose plant lags more, a
+//! fixed 0.25 s is better.
 //!
 //! [`min_s`]: GoalBlend::min_s
 //! [`max_s`]: GoalBlend::max_s
@@ -84,7 +84,8 @@ impl GoalBlend {
     /// True for the default rule. Files leave it out then, so a file without a goal blend
     /// takes the current default: Baxter files written before 2026-12-22 (which left out the
     /// rule of then, half the deceleration within 0.25–1 s) and before 2026-12-24 (0.9 × (D −
-    /// 0.5 s), then 0.8 × (D − 0.4 s)) end their commands with today's rule, the one measured best for that arm.
+    /// 0.5 s), then 0.8 × (D − 0.4 s)) end their commands with today's rule, the one measured
+    /// best for that arm.
     pub fn is_default(&self) -> bool {
         *self == GoalBlend::default()
     }

@@ -4,11 +4,12 @@
 //! output, `_pos`/`_vel`/`_acc` are the commands θf, θ̇f, θ̈f. Commands are smoothed
 //! (Savitzky–Golay, window 21, order 3: the paper's smoothing, with cubic end fits), blended
 //! onto the goal over the model's goal blend (the arm's, from its profile), given the
-//! acceleration matching the velocity command (`deploy::match_acceleration`), and checked against the joint limits recorded in the model file (or `--urdf`'s). An output in which more than
-//! `--max-clamp` of the values had to be clamped is refused unless `--allow-clamp` is given.
-//! `--raw` skips the filter, the goal blend, the matching acceleration (`_acc` is then θ̈d) and
-//! the clamping, and says so; a raw command
-//! outside the joint limits is refused, since nothing Foresight writes for a robot leaves them.
+//! acceleration matching the velocity command (`deploy::match_acceleration`), and checked
+//! against the joint limits recorded in the model file (or `--urdf`'s). An output in which
+//! more than `--max-clamp` of the values had to be clamped is refused unless `--allow-clamp`
+//! is given. `--raw` skips the filter, the goal blend, the matching acceleration (`_acc` is
+//! then θ̈d) and the clamping, and says so; a raw command outside the joint limits is refused,
+//! since nothing Foresight writes for a robot leaves them.
 
 use deploy::{feedforward, feedforward_raw, DeployError, ModelFile, Net};
 use record::RecordError;
@@ -108,8 +109,7 @@ pub fn run(args: &Args) -> Result<(), FeedforwardCmdError> {
     let cmd = if args.raw {
         eprintln!(
             "feedforward: --raw: no Savitzky-Golay filter, no goal blend, no matching \
-             acceleration and no clamping; a \
-             value outside the joint limits is refused"
+             acceleration and no clamping; a value outside the joint limits is refused"
         );
         feedforward_raw(&net, &desired.traj, &limits(args, &model)?)?
     } else {

@@ -96,19 +96,17 @@ pub(crate) fn kinds_section(out: &mut String, k: &KindsSummary) {
                 worse.join(", ")
             )
         };
-        let settled = match row.no_later.get("fin_dwh") {
-            Some(&c) if c as f64 >= NO_LATER_SHARE * k.n as f64 => format!(
-                "; FIN-DWH settles no later than the baseline on {c} of {} motions (at least {:.0}%)",
-                k.n,
+        let settled = row.no_later.get("fin_dwh").map_or(String::new(), |&c| {
+            let (count, bound) = if c as f64 >= NO_LATER_SHARE * k.n as f64 {
+                (format!("{c} of {} motions", k.n), "at least")
+            } else {
+                (format!("**only {c} of {} motions**", k.n), "under")
+            };
+            format!(
+                "; FIN-DWH settles no later than the baseline on {count} ({bound} {:.0}%)",
                 100.0 * NO_LATER_SHARE
-            ),
-            Some(&c) => format!(
-                "; FIN-DWH settles no later than the baseline on **only {c} of {} motions** (under {:.0}%)",
-                k.n,
-                100.0 * NO_LATER_SHARE
-            ),
-            None => String::new(),
-        };
+            )
+        });
         let _ = writeln!(out, "- {}: {target}; {extra}{settled}.", row.kind);
     }
     let _ = writeln!(out);
