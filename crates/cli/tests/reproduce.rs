@@ -99,6 +99,22 @@ fn quick_reproduction_writes_every_table_and_figure_and_beats_the_baseline() {
         assert!(v.is_finite(), "{path} = {v}");
     }
 
+    // Every inverse model's lead was tuned (quick: 2 seeds × FC, RNN, DWH, FIN-DWH, and the
+    // ablation once), within the 2-sample range, and the model files carry the kept lead.
+    let leads = results["leads"].as_array().expect("results.leads");
+    assert_eq!(leads.len(), 9, "{leads:?}");
+    for row in leads {
+        let lead = row["lead_s"].as_f64().unwrap();
+        assert!((0.0..=0.1 + 1e-12).contains(&lead), "{row}");
+        assert_eq!(row["curve"].as_array().map(Vec::len), Some(9), "{row}");
+    }
+    let primary = leads
+        .iter()
+        .find(|r| r["method"] == "fin_dwh" && r["seed"] == 1)
+        .unwrap();
+    let file = deploy::ModelFile::load(&work.join("fin_dwh.safetensors")).unwrap();
+    assert_eq!(Some(file.lead_s), primary["lead_s"].as_f64());
+
     let (base, fin_dwh) = (mean(&results, "baseline"), mean(&results, "fin_dwh"));
     assert!(
         fin_dwh < base,

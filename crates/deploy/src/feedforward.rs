@@ -5,7 +5,9 @@
 //! θ̇f(0) = θ̇d(0) (the arm is there already; the smoothing below treats that sample like every
 //! other, so after it θf(0) is close to, not exactly, θd(0)). Sequence models run once from rest over the T − 1
 //! windows. Then, unless raw:
-//! 1. each joint's *correction* — command minus desired, for positions and velocities — is
+//! 1. the correction (command minus desired) is advanced by the model file's lead, `lead_s`
+//!    ([`crate::advance_correction`]: the inverse models place it late; 0 leaves it as is);
+//! 2. each joint's *correction* — command minus desired, for positions and velocities — is
 //!    smoothed by a zero-phase Savitzky–Golay filter (window 21, order 3: inside the
 //!    trajectory exactly the paper's order-2 smoothing, cubic fits at the two ends, see
 //!    [`SAVGOL_ORDER`]; a shorter trajectory uses the largest odd window that fits, at least 5,
@@ -17,18 +19,18 @@
 //!    Smoothing only the small learned correction removes the noise the paper's filter is
 //!    for and leaves the desired trajectory exact: on 40 held-out Baxter motions the same
 //!    FIN-DWH model tracks 15 % better (BENCHMARKS.md);
-//! 2. over the last part of the final deceleration (the arm's [`GoalBlend`], from the model
+//! 3. over the last part of the final deceleration (the arm's [`GoalBlend`], from the model
 //!    file: on Baxter 0.8 × (its length − 0.5 s), 0.1 to 1.5 s) the commands are blended
 //!    smoothly back onto the desired trajectory, so the final command is exactly the goal
 //!    (θd(T−1), θ̇d(T−1)). The inner controller holds the final command until the arm
 //!    settles, and its integral action drives the arm exactly there: a learned correction,
 //!    useful while moving, would otherwise leave a standing offset at rest (a few mrad,
 //!    enough to miss Baxter's 0.5° arrival band);
-//! 3. the acceleration command is set to match the velocity command,
+//! 4. the acceleration command is set to match the velocity command,
 //!    θ̈f = θ̈d + d/dt(θ̇f − θ̇d) ([`crate::match_acceleration`]): the inner controllers take
 //!    the acceleration into their inverse dynamics, which should compute torque for the
 //!    leading command, not for the desired motion;
-//! 4. positions are clamped into [lower, upper] and velocities into ±velocity of each joint's
+//! 5. positions are clamped into [lower, upper] and velocities into ±velocity of each joint's
 //!    limits, consistently: where a position sits on a bound, a velocity pointing further out
 //!    is set to zero; accelerations are clamped into ±acceleration where the limit has one.
 //!    Every clamp is counted in the [`ClampReport`].
@@ -44,6 +46,7 @@
 
 use crate::accel::match_acceleration;
 use crate::error::DeployError;
+use crate::lead::advance_correction;
 use crate::net::{Net, Workspace};
 use crate::window::window;
 use record::GoalBlend;
@@ -293,8 +296,9 @@ pub fn clamp(cmd: &mut Trajectory, limits: &[JointLimit]) -> Result<ClampReport,
     Ok(report)
 }
 
-/// Commands for `desired`: model, Savitzky–Golay smoothing of the correction, goal blend,
-/// the matching acceleration ([`match_acceleration`]), then the limit check ([`clamp`]). Wild
+/// Commands for `desired`: model, the correction lead, Savitzky–Golay smoothing of the
+/// correction, goal blend, the matching acceleration ([`match_acceleration`]), then the limit
+/// check ([`clamp`]). Wild
 /// inputs can overflow inside the filter (a sum of values near f64::MAX); such a command is an
 /// error, never an output.
 pub fn feedforward(
@@ -305,6 +309,7 @@ pub fn feedforward(
     check_limit_count(limits, desired.dof())?;
     let mut ws = net.workspace();
     let mut cmd = commands_raw(net, &mut ws, desired)?;
+    advance_correction(&mut cmd, desired, net.lead_s() / net.dt());
     let w = filter_window(cmd.len());
     if w > 0 {
         let sg = SavGol::new(w, SAVGOL_ORDER)?;

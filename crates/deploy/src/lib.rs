@@ -19,6 +19,7 @@ mod accel;
 pub mod arch;
 mod error;
 pub mod feedforward;
+mod lead;
 pub mod model_file;
 pub mod net;
 mod norm;
@@ -34,6 +35,7 @@ pub use feedforward::{
     check_limits, clamp, commands_raw, feedforward, feedforward_raw, ClampReport, SAVGOL_ORDER,
     SAVGOL_WINDOW,
 };
+pub use lead::{advance_correction, check_lead, MAX_LEAD_S};
 pub use model_file::{ModelFile, RobotInfo, TrainInfo, MODEL_VERSION};
 pub use net::{Net, StepFault, Workspace};
 pub use norm::Norm;

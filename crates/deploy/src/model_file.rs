@@ -12,7 +12,9 @@
 //! (N m), acceleration (rad/s², where known), and `goal_blend` ([`GoalBlend`]) when it is not
 //! the default), `joints`, `dt` (s), `lookahead` (the future
 //! points k of the input window, [`crate::window`]; written only when it is not the paper's 1,
-//! and a file without it reads as k = 1), `normalisation` ([`Norm`]), `training`
+//! and a file without it reads as k = 1), `lead_s` (s, the correction lead,
+//! [`crate::advance_correction`]; written only when not 0, and a file without it reads as 0),
+//! `normalisation` ([`Norm`]), `training`
 //! ([`TrainInfo`], when trained) and, for FIN-DWH, `fin` (the FIN's normalisation, training
 //! and lookahead, and `steps`, the FIN predictions the DWH reads, written only when not the
 //! paper's 1). The object's keys are written in sorted order, so the same model gives the
@@ -113,6 +115,9 @@ pub struct ModelFile {
     /// on the windows starting at t, …, t + s − 1 inside this model's window, predicting the arm
     /// at t + 1, …, t + s (module docs). 1 for the other architectures.
     pub fin_steps: usize,
+    /// How far feed-forward advances this model's correction (s; 0 to
+    /// [`crate::MAX_LEAD_S`]): 0 as trained, set by tuning on the plant ([`crate::advance_correction`]).
+    pub lead_s: f64,
     /// Training provenance, when trained.
     pub train: Option<TrainInfo>,
 }
@@ -151,10 +156,17 @@ struct Header {
     dt: f64,
     #[serde(default = "paper_one", skip_serializing_if = "is_paper_one")]
     lookahead: usize,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    lead_s: f64,
     normalisation: Norm,
     training: Option<TrainInfo>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     fin: Option<FinHeader>,
+}
+
+/// True for a lead of zero: the key is then left out of the file.
+fn is_zero(lead_s: &f64) -> bool {
+    *lead_s == 0.0
 }
 
 fn bad(path: &Path, what: impl Into<String>) -> DeployError {
@@ -185,6 +197,7 @@ impl ModelFile {
             joints: self.joints.clone(),
             dt: self.dt,
             lookahead: self.lookahead,
+            lead_s: self.lead_s,
             normalisation: self.norm.clone(),
             training: self.train.clone(),
             fin: self.fin.as_ref().map(|f| FinHeader {
@@ -305,6 +318,7 @@ impl ModelFile {
                     .map_err(param)?,
                 fin: None,
                 fin_steps: 1,
+                lead_s: 0.0,
                 train: f.training,
             })),
             (Arch::FinDwh, None) => return Err(bad(path, "metadata `fin` missing")),
@@ -320,6 +334,7 @@ impl ModelFile {
             params,
             fin,
             fin_steps,
+            lead_s: h.lead_s,
             train: h.training,
         };
         m.check().map_err(param)?;
@@ -386,6 +401,7 @@ impl ModelFile {
                 "non-finite statistic or non-positive standard deviation".into(),
             ));
         }
+        crate::check_lead(self.lead_s).map_err(|what| param("lead_s", what))?;
         self.robot
             .goal_blend
             .check()

@@ -450,6 +450,7 @@ pub struct Net {
     dt: f64,
     joints: Vec<String>,
     goal_blend: GoalBlend,
+    lead_s: f64,
     norm: Norm,
     body: Body,
     simd: Simd,
@@ -570,6 +571,7 @@ impl Net {
             dt: m.dt,
             joints: m.joints.clone(),
             goal_blend: m.robot.goal_blend.clone(),
+            lead_s: m.lead_s,
             norm: m.norm.clone(),
             body,
             simd: Simd::detect(),
@@ -594,6 +596,11 @@ impl Net {
     /// How feed-forward commands for the model's arm end ([`GoalBlend`], from the model file).
     pub fn goal_blend(&self) -> &GoalBlend {
         &self.goal_blend
+    }
+
+    /// How far feed-forward advances the correction (s; the model file's `lead_s`).
+    pub fn lead_s(&self) -> f64 {
+        self.lead_s
     }
 
     /// Future points k in the window: the command for t + 1 needs the desired points up to

@@ -13,8 +13,9 @@
 //! stream does not have yet; and there is no goal blend, since a stream does not know where the
 //! trajectory ends; and a step gives no acceleration, since the one matching the velocity
 //! command ([`crate::match_acceleration`]) differences the correction across t + 1, and the
-//! stream's controller keeps the desired θ̈d. So streamed commands are `commands_raw`'s,
-//! clamped (bit for bit, tested).
+//! stream's controller keeps the desired θ̈d; nor is the correction advanced by the model's
+//! lead ([`crate::advance_correction`]), which would need the model's output for later points.
+//! So streamed commands are `commands_raw`'s, clamped (bit for bit, tested).
 //! At a trajectory's start, call [`Stepper::reset`] and send the desired first point itself;
 //! after its last point, hold the desired goal, whose integral action the inner controller needs
 //! to settle exactly there (see [`crate::feedforward`]).

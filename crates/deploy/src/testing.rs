@@ -91,6 +91,7 @@ pub fn model_with_fin_steps(
         params: Params { list },
         fin: (arch == Arch::FinDwh).then(|| Box::new(model(Arch::Fin, n, seed + 1))),
         fin_steps,
+        lead_s: 0.0,
         train: None,
     }
 }

@@ -51,6 +51,12 @@ pub enum EvalError {
         index: usize,
         source: Box<deploy::DeployError>,
     },
+    /// A model file could not be written.
+    #[error("model {path}: {source}")]
+    Model {
+        path: PathBuf,
+        source: Box<deploy::DeployError>,
+    },
     /// An ILC iteration's command failed deployment's limit check (a non-finite value).
     #[error("ILC iteration {iteration}: {source}")]
     Ilc {

@@ -30,15 +30,15 @@ pub use error::EvalError;
 pub use experiments::examples::{EefPaths, ExampleData, JointSeries, PregraspTrace};
 pub use experiments::{
     adaptation, examples, kinds_suite, lookahead_study, main_table, mix_study, payload_table,
-    pregrasp, run_all, speed_sweep, AdaptationPlan, LookaheadEpoch, Methods, MixRow, MixStudy,
-    PregraspGeometry, Progress, Scale, Setup,
+    pregrasp, run_all, speed_sweep, tune_and_save, tune_lead, tuning_motions, AdaptationPlan,
+    LeadPlan, LookaheadEpoch, Methods, MixRow, MixStudy, PregraspGeometry, Progress, Scale, Setup,
 };
 pub use geometry::OrientedBox;
 pub use report::{write_report, REPORT_MD, RESULTS_JSON};
 pub use results::{
     AdaptationLimits, AdaptationRow, AdaptationSummary, Improvement, KindRow, KindsSummary,
-    LookaheadRow, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results, RunInfo,
-    SeedSpread, SpeedRow,
+    LeadRow, LookaheadRow, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results,
+    RunInfo, SeedSpread, SpeedRow,
 };
 pub use schedule::{train_all, Job, Learned, Trained};
 pub use simulate::{simulate, Metrics, Simulated};

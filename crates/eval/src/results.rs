@@ -292,6 +292,24 @@ pub struct Results {
     /// The payload-adaptation study, when it was run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub adaptation: Option<AdaptationSummary>,
+    /// The correction lead tuned for each model of the main tables (`experiments::lead`),
+    /// when tuned.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub leads: Option<Vec<LeadRow>>,
+}
+
+/// One model's correction-lead tuning on training motions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LeadRow {
+    /// The method's key (`fin_dwh`, …).
+    pub method: String,
+    /// Its training seed.
+    pub seed: u64,
+    /// The lead kept (s).
+    pub lead_s: f64,
+    /// Per candidate: the lead (s) and the mean joint position error on the tuning motions
+    /// (rad).
+    pub curve: Vec<[f64; 2]>,
 }
 
 /// One method with one lookahead k in the lookahead study.
@@ -353,7 +371,7 @@ impl<T: Finite> Finite for Option<T> {
     }
 }
 
-impl Finite for [f64; 3] {
+impl<const N: usize> Finite for [f64; N] {
     fn check(&self, path: &str) -> Result<(), EvalError> {
         self.iter()
             .enumerate()
@@ -537,6 +555,13 @@ impl Results {
         for (i, m) in self.mixes.iter().flatten().enumerate() {
             m.suite.check(&format!("mixes[{i}].suite"))?;
         }
+        self.leads.check("leads")?;
         self.adaptation.check("adaptation")
+    }
+}
+
+impl Finite for LeadRow {
+    fn check(&self, path: &str) -> Result<(), EvalError> {
+        check_fields!(self, path, lead_s, curve)
     }
 }

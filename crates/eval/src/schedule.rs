@@ -161,6 +161,35 @@ impl Trained {
         }
     }
 
+    /// Tunes the correction lead of every inverse model on the plant of `setup` with the last
+    /// training motions of `data` ([`crate::tune_and_save`]), rewriting each file under `work`
+    /// where [`Job::file`] put it. Rows in [`jobs`] order, so the same for any completion order.
+    pub fn tune_leads(
+        &mut self,
+        setup: &crate::Setup,
+        data: &Dataset,
+        work: &Path,
+    ) -> Result<Vec<crate::LeadRow>, EvalError> {
+        let sim = crate::experiments::lead::plant(setup)?;
+        let motions = crate::tuning_motions(data, crate::LeadPlan::default().n);
+        let first = self.seeds.first().copied().unwrap_or_default();
+        let mut rows = Vec::new();
+        for job in jobs(&self.seeds) {
+            let Some((_, model)) = self.models.iter_mut().find(|(j, _)| *j == job) else {
+                continue;
+            };
+            if job.method == Learned::Fin {
+                continue;
+            }
+            let key = job.method.key();
+            let path = job.file(work, first);
+            let mut row = crate::tune_and_save(setup, &sim, model, &motions, key, &path)?;
+            row.seed = job.seed;
+            rows.push(row);
+        }
+        Ok(rows)
+    }
+
     /// The inverse models of every training seed, primary first.
     pub fn per_seed(&self) -> Vec<(u64, Methods<'_>)> {
         self.seeds.iter().map(|&s| (s, self.methods(s))).collect()

@@ -120,6 +120,7 @@ fn identity_fc(joints: Vec<String>, dt: f64) -> deploy::ModelFile {
         params,
         fin: None,
         fin_steps: 1,
+        lead_s: 0.0,
         train: None,
     }
 }
@@ -478,4 +479,74 @@ fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
         );
         assert!(best <= min(&matching.history) && best < first);
     }
+}
+
+#[test]
+fn lead_tuning_keeps_the_lowest_error_of_its_curve_and_each_point_is_that_lead_executed() {
+    let profile = Profile::baxter();
+    let setup = common::setup(&profile, SEED);
+    let motions = eval::calibrate::eval_motions(&profile, 3, 1.0, SEED).unwrap();
+    let sim = sim::Simulator::new(&profile, 0.0).unwrap();
+    let (joints, dt) = (motions[0].traj.joints.clone(), motions[0].traj.dt);
+    // The identity FC plus one ReLU path: joint 0's position correction is 0.05 s · max(θ̇₀(t+1), 0),
+    // a correction that varies along the motion, so the lead changes the commands.
+    let mut model = identity_fc(joints.clone(), dt);
+    let n = joints.len();
+    for p in &mut model.params.list {
+        match p.name.as_str() {
+            "net.0.weight" => p.data[4 * n] = 1.0,
+            "net.2.weight" => p.data[0] = 1.0,
+            "net.4.weight" => p.data[0] = 0.05,
+            _ => {}
+        }
+    }
+    let plan = eval::LeadPlan {
+        n: 3,
+        candidates: vec![0.0, 1.0, 2.0],
+    };
+    let row = eval::tune_lead(&setup, &sim, &model, &motions, &plan, "fc").unwrap();
+    let leads: Vec<f64> = row.curve.iter().map(|p| p[0]).collect();
+    assert_eq!(leads, [0.0, dt, 2.0 * dt]);
+    let best = row
+        .curve
+        .iter()
+        .min_by(|a, b| a[1].total_cmp(&b[1]))
+        .unwrap();
+    assert_eq!(row.lead_s, best[0]);
+    // Independent path: each point is the lead's commands executed with the tuning noise seeds.
+    let arm = sim.arm().clone();
+    let mut spread = (f64::INFINITY, 0.0f64);
+    for [lead, pos] in &row.curve {
+        let m = deploy::ModelFile {
+            lead_s: *lead,
+            ..model.clone()
+        };
+        let net = deploy::Net::new(&m).unwrap();
+        let mut sum = 0.0;
+        for (i, mo) in motions.iter().enumerate() {
+            let (cmd, _) = deploy::feedforward(&net, &mo.traj, arm.limits()).unwrap();
+            let seed = sim::job_seed(SEED, eval::experiments::lead::TUNING_FIRST + i);
+            let rec = sim
+                .run(
+                    Mode::PositionWId,
+                    &mo.traj,
+                    &cmd,
+                    mo.speed,
+                    seed,
+                    Default::default(),
+                )
+                .unwrap()
+                .recording;
+            sum += eval::metrics::pos_error(&mo.traj, &rec.achieved).unwrap();
+        }
+        let mean = sum / motions.len() as f64;
+        assert!((mean - pos).abs() < 1e-12, "lead {lead}: {mean} vs {pos}");
+        spread = (spread.0.min(mean), spread.1.max(mean));
+    }
+    assert!(spread.1 - spread.0 > 1e-6, "the lead matters: {spread:?}");
+    // Where the lead changes nothing (no correction), the smallest lead is kept.
+    let flat = identity_fc(joints, dt);
+    let row = eval::tune_lead(&setup, &sim, &flat, &motions, &plan, "fc").unwrap();
+    assert_eq!(row.lead_s, 0.0);
+    assert!(row.curve.iter().all(|p| p[1] == row.curve[0][1]));
 }

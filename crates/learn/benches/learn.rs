@@ -66,6 +66,7 @@ fn fin_dwh() -> ModelFile {
         params: learn::init::init(&arch.specs(7, 1), 1),
         fin,
         fin_steps: 1,
+        lead_s: 0.0,
         train: None,
     };
     model(Arch::FinDwh, Some(Box::new(model(Arch::Fin, None))))

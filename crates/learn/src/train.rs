@@ -459,6 +459,7 @@ fn prepare_from(
         params,
         fin,
         fin_steps: cfg.fin_steps,
+        lead_s: 0.0,
         train: None,
     };
     base.check()?;

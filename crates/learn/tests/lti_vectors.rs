@@ -103,6 +103,7 @@ fn case_model(case: &Value) -> ModelFile {
         params: learn::init::init(&Arch::Fin.specs(7, 1), 1),
         fin: None,
         fin_steps: 1,
+        lead_s: 0.0,
         train: None,
     };
     ModelFile {
@@ -115,6 +116,7 @@ fn case_model(case: &Value) -> ModelFile {
         params,
         fin: Some(Box::new(fin)),
         fin_steps: 1,
+        lead_s: 0.0,
         train: None,
     }
 }

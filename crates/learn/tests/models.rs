@@ -64,6 +64,7 @@ fn model(arch: Arch, seed: u64) -> ModelFile {
         params,
         fin,
         fin_steps: 1,
+        lead_s: 0.0,
         train: None,
     }
 }

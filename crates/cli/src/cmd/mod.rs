@@ -5,6 +5,7 @@ pub mod collect;
 pub mod export;
 pub mod feedforward;
 pub mod import;
+pub mod lead;
 pub mod models;
 pub mod plan;
 pub mod plant;

@@ -58,6 +58,7 @@ pub fn model(arch: Arch, limits: &[JointLimit], weight: f32, rng: &mut Rng) -> M
         params: Params { list },
         fin,
         fin_steps: 1,
+        lead_s: 0.0,
         train: None,
     }
 }

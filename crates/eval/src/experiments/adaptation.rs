@@ -153,7 +153,8 @@ fn limits(
 }
 
 /// Runs `plan` from `base`, a FIN-DWH trained without payload, writing each fine-tuned model
-/// to `<work>/fin_dwh_adapt_<N>min.safetensors` (with its loss curve and checkpoint beside it).
+/// to `<work>/fin_dwh_adapt_<N>min.safetensors` (with its loss curve and checkpoint beside it),
+/// its correction lead tuned again on the payload logs' last motions, with the payload.
 pub fn adaptation(
     setup: &Setup,
     base: &ModelFile,
@@ -197,12 +198,14 @@ pub fn adaptation(
         (setup.progress)(&tune, 0, 1);
         let out = work.join(format!("fin_dwh_adapt_{minutes}min.safetensors"));
         let opts = RunOptions::default();
-        let tuned = learn::finetune(Arch::FinDwh, &data, &plan.finetune, base, &out, &opts)
+        let mut tuned = learn::finetune(Arch::FinDwh, &data, &plan.finetune, base, &out, &opts)
             .map_err(|source| EvalError::Learn {
                 method: format!("fin_dwh fine-tuned on {minutes} min"),
                 source: Box::new(source),
             })?;
         (setup.progress)(&tune, 1, 1);
+        let motions = super::lead::tuning_motions(&data, super::lead::LeadPlan::default().n);
+        super::lead::tune_and_save(setup, &loaded, &mut tuned, &motions, &label, &out)?;
         let (epochs, best_epoch) = tuned
             .train
             .as_ref()

@@ -124,7 +124,7 @@ impl MixRow {
 
 /// For every mix: collect `minutes` of its training motions on the plant (`position_w_id`, no
 /// payload), train FIN and then FIN-DWH on them (models in `work/mix{i}_{fin,fin_dwh}
-/// .safetensors`), and run the kinds suite with that FIN-DWH. Rows in the order of the mixes.
+/// .safetensors`), tune FIN-DWH's correction lead on the mix's last training motions, and run the kinds suite with that FIN-DWH. Rows in the order of the mixes.
 pub fn mix_study(setup: &Setup, study: &MixStudy, work: &Path) -> Result<Vec<MixRow>, EvalError> {
     let learn_err = |m: Learned| {
         move |source| EvalError::Learn {
@@ -136,6 +136,7 @@ pub fn mix_study(setup: &Setup, study: &MixStudy, work: &Path) -> Result<Vec<Mix
         progress: None,
         resume: false,
     };
+    let plant = super::lead::plant(setup)?;
     let mut rows = Vec::with_capacity(study.mixes.len());
     for (i, mix) in study.mixes.iter().enumerate() {
         let stage = format!("mix {mix}: collect");
@@ -148,13 +149,17 @@ pub fn mix_study(setup: &Setup, study: &MixStudy, work: &Path) -> Result<Vec<Mix
             0.0,
             |done, total| (setup.progress)(&stage, done, total),
         )?;
+        let out = |m: Learned| work.join(format!("mix{i}_{}.safetensors", m.key()));
         let train = |m: Learned, fin| {
-            let out = work.join(format!("mix{i}_{}.safetensors", m.key()));
             let cfg = (study.config)(m, study.train_seed);
-            learn::train(m.arch(), &data, &cfg, fin, &out, &opts).map_err(learn_err(m))
+            learn::train(m.arch(), &data, &cfg, fin, &out(m), &opts).map_err(learn_err(m))
         };
         let fin = train(Learned::Fin, None)?;
-        let fin_dwh = train(Learned::FinDwh, Some(&fin))?;
+        let mut fin_dwh = train(Learned::FinDwh, Some(&fin))?;
+        let motions = super::lead::tuning_motions(&data, super::lead::LeadPlan::default().n);
+        let key = Learned::FinDwh.key();
+        let path = out(Learned::FinDwh);
+        super::lead::tune_and_save(setup, &plant, &mut fin_dwh, &motions, key, &path)?;
         let methods = Methods {
             fin_dwh: Some(&fin_dwh),
             ..Methods::default()

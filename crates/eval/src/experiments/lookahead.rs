@@ -90,8 +90,10 @@ impl Job {
 }
 
 /// Trains `jobs` two at a time with training seed `seed` (`primary`: the first), gathered in
-/// job order.
+/// job order, and tunes each inverse model's correction lead on the plant of `setup` with the
+/// last training motions of `data` ([`super::lead`]).
 fn train_jobs(
+    setup: &Setup,
     jobs: &[Job],
     data: &Dataset,
     (seed, primary): (u64, bool),
@@ -130,6 +132,14 @@ fn train_jobs(
                 .collect::<Result<Vec<_>, _>>()
         })?;
         done.extend(trained);
+    }
+    let sim = super::lead::plant(setup)?;
+    let motions = super::lead::tuning_motions(data, super::lead::LeadPlan::default().n);
+    for (job, model) in jobs.iter().zip(&mut done) {
+        if job.method != Learned::Fin {
+            let out = job.out(dir, seed, primary);
+            super::lead::tune_and_save(setup, &sim, model, &motions, &job.key(), &out)?;
+        }
     }
     Ok(done)
 }
@@ -193,7 +203,7 @@ pub fn lookahead_study(
         let held_fin = main.get(Learned::Fin, seed);
         let fin = match held_fin {
             Some(fin) => fin.clone(),
-            None => train_jobs(&[fin_job], data, run, &dir, None, &on_epoch)?.remove(0),
+            None => train_jobs(setup, &[fin_job], data, run, &dir, None, &on_epoch)?.remove(0),
         };
         // Only with the seed's FIN, so every FIN-DWH of the seed freezes the same one; one
         // entry per job, the main run's model where it stands in for the training.
@@ -229,7 +239,8 @@ pub fn lookahead_study(
             .zip(&held)
             .filter_map(|(j, m)| m.is_none().then_some(*j))
             .collect();
-        let mut trained = train_jobs(&todo, data, run, &dir, Some(&fin), &on_epoch)?.into_iter();
+        let mut trained =
+            train_jobs(setup, &todo, data, run, &dir, Some(&fin), &on_epoch)?.into_iter();
         let models = held.iter().map(|m| m.cloned().or_else(|| trained.next()));
         per_seed.push(models.collect::<Option<Vec<ModelFile>>>().ok_or(
             EvalError::MissingModel {

@@ -13,6 +13,7 @@ pub mod examples;
 mod execute;
 pub mod ilc;
 mod kinds;
+pub mod lead;
 pub mod lookahead;
 mod main_table;
 mod path;
@@ -24,6 +25,7 @@ mod speed;
 pub use adaptation::{adaptation, AdaptationPlan};
 pub use examples::examples;
 pub use kinds::{kinds_suite, mix_study, MixRow, MixStudy};
+pub use lead::{tune_and_save, tune_lead, tuning_motions, LeadPlan};
 pub use lookahead::{lookahead_study, LookaheadEpoch};
 pub use main_table::main_table;
 pub use payload::payload_table;
@@ -187,6 +189,7 @@ pub fn run_all(
         lookahead: None,
         mixes: None,
         adaptation: None,
+        leads: None,
     };
     Ok((results, ex))
 }

@@ -7,6 +7,7 @@ mod figures;
 mod format;
 mod gap;
 mod kinds;
+mod lead;
 mod lookahead;
 mod markdown;
 mod mixes;

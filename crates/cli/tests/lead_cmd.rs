@@ -1,0 +1,59 @@
+//! `foresight lead`: a given lead is written (to --out, the input left as it was), a lead out of
+//! range and a forward model are refused with their value named and nothing written, and one
+//! of `--data` or `--set` is required.
+
+mod common;
+
+use common::{ok, refused, s};
+use deploy::{testing, Arch, ModelFile};
+
+#[test]
+fn a_given_lead_is_written_and_bad_ones_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("m.safetensors");
+    testing::model(Arch::FinDwh, 2, 4).save(&model).unwrap();
+    let before = std::fs::read(&model).unwrap();
+    let out = dir.path().join("led.safetensors");
+    let text = ok(&[
+        "lead",
+        "--model",
+        s(&model),
+        "--set",
+        "0.05",
+        "--out",
+        s(&out),
+    ]);
+    assert!(text.contains("lead 50.0 ms (was 0.0 ms)"), "{text}");
+    assert_eq!(ModelFile::load(&out).unwrap().lead_s, 0.05);
+    assert_eq!(
+        std::fs::read(&model).unwrap(),
+        before,
+        "--out leaves the input alone"
+    );
+
+    let bad = dir.path().join("bad.safetensors");
+    for value in ["-0.1", "2", "nan"] {
+        let err = refused(&[
+            "lead",
+            "--model",
+            s(&model),
+            "--set",
+            value,
+            "--out",
+            s(&bad),
+        ]);
+        assert!(
+            err.contains("--set") && err.contains("lead_s"),
+            "{value}: {err}"
+        );
+        assert!(!bad.exists(), "{value}: nothing written");
+    }
+    let err = refused(&["lead", "--model", s(&model)]);
+    assert!(err.contains("--data") && err.contains("--set"), "{err}");
+
+    let fin = dir.path().join("fin.safetensors");
+    testing::model(Arch::Fin, 2, 4).save(&fin).unwrap();
+    let err = refused(&["lead", "--model", s(&fin), "--set", "0.05"]);
+    assert!(err.contains("only inverse models"), "{err}");
+    assert_eq!(ModelFile::load(&fin).unwrap().lead_s, 0.0);
+}
