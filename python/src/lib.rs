@@ -163,6 +163,12 @@ impl Model {
         self.file.robot.name.clone()
     }
 
+    /// How far feed-forward advances the learned correction (s; `foresight lead` sets it).
+    #[getter]
+    fn lead_s(&self) -> f64 {
+        self.file.lead_s
+    }
+
     /// `inverse` (outputs are commands) or `forward` (FIN: outputs are predicted states).
     #[getter]
     fn kind(&self) -> &'static str {

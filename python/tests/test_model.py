@@ -54,6 +54,22 @@ def test_feedforward_gives_the_commands_numbers_bit_for_bit(cli, model_path, tmp
         assert report["checked"] is True and report["joints"] == m.joints
 
 
+def test_a_models_lead_moves_its_correction_as_the_command_does(cli, model_path, tmp_path):
+    led = tmp_path / "led.safetensors"
+    run(cli, "lead", "--model", model_path, "--set", "0.05", "--out", led)
+    pos, vel, acc = desired()
+    m0, m1 = foresight.Model(model_path), foresight.Model(led)
+    assert (m0.lead_s, m1.lead_s) == (0.0, 0.05)
+    cp, cv, ca, _ = m1.feedforward(pos, vel, acc)
+    want_p, want_v, want_a, _ = cli_feedforward(cli, led, tmp_path, pos, vel, acc)
+    assert np.array_equal(cp, want_p) and np.array_equal(cv, want_v) and np.array_equal(ca, want_a)
+    # One sample (0.05 s) earlier: inside the trajectory, away from the filter's ends and the
+    # goal blend, the correction is the lead-free one a row later (the filter is a convolution).
+    p0 = m0.feedforward(pos, vel, acc)[0]
+    assert np.allclose((cp - pos)[12:20], (p0 - pos)[13:21], rtol=0, atol=1e-12)
+    assert not np.allclose(cp, p0)
+
+
 def test_raw_commands_outside_the_joint_limits_are_refused_as_by_the_command(cli, model_path, tmp_path):
     pos, vel, acc = desired()
     m = foresight.Model(model_path)
