@@ -108,8 +108,9 @@ int32_t fs_model_limit(const struct FsModel *model, size_t joint, struct FsJoint
 // Feed-forward commands for a desired trajectory of `samples` points, as `foresight
 // feedforward` computes them: `pos`, `vel`, `acc` are `samples` × N row-major (rad, rad/s,
 // rad/s²; sample t, joint j at `[t * N + j]`), sampled at the model's dt; `cmd_pos`,
-// `cmd_vel` and `cmd_acc` receive the commands in the same layout. Unless `raw`, the commands
-// are smoothed (Savitzky–Golay), blended onto the goal, given the acceleration that matches
+// `cmd_vel` and `cmd_acc` receive the commands in the same layout. Unless `raw`, the learned
+// correction is advanced by the model's lead (`lead_s`), the commands are smoothed
+// (Savitzky–Golay), blended onto the goal, given the acceleration that matches
 // the velocity command (θ̈d + d/dt(θ̇f − θ̇d), for the controller's inverse dynamics) and
 // clamped into the model's joint limits, and
 // `*clamped` (when not NULL) receives the number of clamped values; `raw` gives the network's

@@ -53,6 +53,9 @@ class Model:
     @property
     def kind(self) -> str:
         """``inverse`` (outputs are commands) or ``forward`` (FIN: predicted states)."""
+    @property
+    def lead_s(self) -> float:
+        """How far feed-forward advances the learned correction (s; ``foresight lead``)."""
     def feedforward(
         self,
         pos: npt.NDArray[np.float64],
@@ -65,7 +68,8 @@ class Model:
 
         Returns the command positions (rad), velocities (rad/s) and accelerations (rad/s²),
         each (T, N), and the clamp report. As ``foresight feedforward``: the first command is
-        the start point, the commands are smoothed (Savitzky–Golay, window 21, order 3: the
+        the start point, the learned correction is advanced by ``lead_s``, the commands are
+        smoothed (Savitzky–Golay, window 21, order 3: the
         paper's order-2 smoothing inside, cubic fits at the ends), blended onto the goal over
         the model's goal blend (Baxter: 0.8 × (final deceleration − 0.5 s), 0.1 to 1.5 s;
         Sawyer: 0.25 s), given the acceleration that matches the velocity command

@@ -233,8 +233,8 @@ pub fn commands_raw(
     Ok(cmd)
 }
 
-/// The model's commands for `desired` alone ([`commands_raw`]: no filter, no goal blend, no
-/// clamping), refused by [`check_limits`] when a value lies outside `limits`: the raw output
+/// The model's commands for `desired` alone ([`commands_raw`]: no lead, no filter, no goal
+/// blend, no clamping), refused by [`check_limits`] when a value lies outside `limits`: the raw output
 /// that `foresight feedforward --raw`, Python's `raw=True` and C's `raw` hand out.
 pub fn feedforward_raw(
     net: &Net,

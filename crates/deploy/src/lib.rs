@@ -7,9 +7,9 @@
 //!   [`Net`] alike;
 //! - [`Net`] + [`Workspace`] ([`net`]): the allocation-free forward pass, one window per
 //!   [`Net::step`] for streaming or a whole trajectory with [`Net::run`];
-//! - [`feedforward()`] ([`feedforward`]): desired trajectory → commands, with the
-//!   Savitzky–Golay filter, the goal blend, the matching acceleration
-//!   ([`match_acceleration`]) and the joint limits;
+//! - [`feedforward()`] ([`feedforward`]): desired trajectory → commands, with the model's
+//!   correction lead ([`advance_correction`]), the Savitzky–Golay filter, the goal blend, the
+//!   matching acceleration ([`match_acceleration`]) and the joint limits;
 //! - [`window`]: the input window of the point t and the k points after it (6N values for the
 //!   paper's k = 1), shared with training;
 //! - [`Stepper`] ([`stream`]): one window in, one clamped command out, for a real-time loop

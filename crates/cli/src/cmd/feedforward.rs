@@ -1,14 +1,16 @@
 //! `foresight feedforward`: desired trajectory CSV in, feed-forward command CSV out.
 //!
 //! The CSV format is `traj::csv` (both directions; the input's time base is kept). In the
-//! output, `_pos`/`_vel`/`_acc` are the commands θf, θ̇f, θ̈f. Commands are smoothed
+//! output, `_pos`/`_vel`/`_acc` are the commands θf, θ̇f, θ̈f. The learned correction is
+//! advanced by the model's lead (`deploy::advance_correction`, set by `foresight lead`), and
+//! commands are smoothed
 //! (Savitzky–Golay, window 21, order 3: the paper's smoothing, with cubic end fits), blended
 //! onto the goal over the model's goal blend (the arm's, from its profile), given the
 //! acceleration matching the velocity command (`deploy::match_acceleration`), and checked
 //! against the joint limits recorded in the model file (or `--urdf`'s). An output in which
 //! more than `--max-clamp` of the values had to be clamped is refused unless `--allow-clamp`
-//! is given. `--raw` skips the filter, the goal blend, the matching acceleration (`_acc` is
-//! then θ̈d) and the clamping, and says so; a raw command outside the joint limits is refused,
+//! is given. `--raw` skips the lead, the filter, the goal blend, the matching acceleration
+//! (`_acc` is then θ̈d) and the clamping, and says so; a raw command outside the joint limits is refused,
 //! since nothing Foresight writes for a robot leaves them.
 
 use deploy::{feedforward, feedforward_raw, DeployError, ModelFile, Net};
@@ -37,8 +39,8 @@ pub struct Args {
     /// Tip link of the chain in --urdf.
     #[arg(long)]
     tip: Option<String>,
-    /// Raw model output: no Savitzky–Golay filter, no goal blend, no matching acceleration, no
-    /// clamping (a value outside the joint limits is refused).
+    /// Raw model output: no lead, no Savitzky–Golay filter, no goal blend, no matching
+    /// acceleration, no clamping (a value outside the joint limits is refused).
     #[arg(long)]
     raw: bool,
     /// Write the output even when more than --max-clamp of the values were clamped.
@@ -108,7 +110,7 @@ pub fn run(args: &Args) -> Result<(), FeedforwardCmdError> {
     let desired = traj::csv::read(&args.input)?;
     let cmd = if args.raw {
         eprintln!(
-            "feedforward: --raw: no Savitzky-Golay filter, no goal blend, no matching \
+            "feedforward: --raw: no lead, no Savitzky-Golay filter, no goal blend, no matching \
              acceleration and no clamping; a value outside the joint limits is refused"
         );
         feedforward_raw(&net, &desired.traj, &limits(args, &model)?)?
