@@ -71,7 +71,7 @@ class Model:
         the start point, the learned correction is advanced by ``lead_s``, the commands are
         smoothed (Savitzky–Golay, window 21, order 3: the
         paper's order-2 smoothing inside, cubic fits at the ends), blended onto the goal over
-        the model's goal blend (Baxter: 0.8 × (final deceleration − 0.5 s), 0.1 to 1.5 s;
+        the model's goal blend (Baxter: 0.6 × (final deceleration − 0.3 s), 0.1 to 1.5 s;
         Sawyer: 0.25 s), given the acceleration that matches the velocity command
         (``acc + d/dt(cmd_vel − vel)``, for the controller's inverse dynamics) and clamped into
         the model's joint limits; ``raw=True`` gives the network's output alone, not clamped,

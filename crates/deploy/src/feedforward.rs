@@ -20,7 +20,7 @@
 //!    for and leaves the desired trajectory exact: on 40 held-out Baxter motions the same
 //!    FIN-DWH model tracks 15 % better (BENCHMARKS.md);
 //! 3. over the last part of the final deceleration (the arm's [`GoalBlend`], from the model
-//!    file: on Baxter 0.8 × (its length − 0.5 s), 0.1 to 1.5 s) the commands are blended
+//!    file: on Baxter 0.6 × (its length − 0.3 s), 0.1 to 1.5 s) the commands are blended
 //!    smoothly back onto the desired trajectory, so the final command is exactly the goal
 //!    (θd(T−1), θ̇d(T−1)). The inner controller holds the final command until the arm
 //!    settles, and its integral action drives the arm exactly there: a learned correction,

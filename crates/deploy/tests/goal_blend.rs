@@ -1,4 +1,4 @@
-//! The goal blend's length: by default (Baxter's rule) 0.8 × (D − 0.5 s) for a final
+//! The goal blend's length: by default (Baxter's rule) 0.6 × (D − 0.3 s) for a final
 //! deceleration of D seconds, within [0.1 s, 1.5 s]. Checked on minimum-jerk moves, whose speed
 //! peaks exactly half-way (an analytic property of the quintic), so D is half the duration;
 //! also a fixed rule (Sawyer's), a rule without the offset (files written before it), the rule
@@ -22,12 +22,12 @@ fn blend_s(duration: f64) -> f64 {
 fn the_blend_grows_with_the_deceleration_past_its_offset_within_its_bounds() {
     let d = GoalBlend::default();
     let rule = (d.decel_share, d.decel_offset_s, d.min_s, d.max_s);
-    assert_eq!(rule, (0.8, 0.5, 0.1, 1.5));
+    assert_eq!(rule, (0.6, 0.3, 0.1, 1.5));
     let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
-    // 2 s: 1 s of deceleration, 0.8 × 0.5 = 0.4 s of blend.
-    assert!(close(blend_s(2.0), 0.4), "{}", blend_s(2.0));
-    // 3 s: 1.5 s of deceleration, 0.8 s.
-    assert!(close(blend_s(3.0), 0.8), "{}", blend_s(3.0));
+    // 1.6 s: 0.8 s of deceleration, 0.6 × 0.5 = 0.3 s of blend.
+    assert!(close(blend_s(1.6), 0.3), "{}", blend_s(1.6));
+    // 2.6 s: 1.3 s of deceleration, 0.6 s.
+    assert!(close(blend_s(2.6), 0.6), "{}", blend_s(2.6));
     // A short, abrupt move keeps the shortest blend (0.45 s or 0.3 s of deceleration earn
     // none); a long, slow one the longest.
     assert!(close(blend_s(0.9), d.min_s), "{}", blend_s(0.9));
@@ -49,15 +49,15 @@ fn a_rule_without_the_offset_reads_as_before_and_is_written_without_it() {
     let m = traj::min_jerk_move(joints, &[0.0], &[1.0], 2.0, DT).unwrap();
     assert_eq!(old.samples(&m), 10, "half of 1 s");
     let with: serde_json::Value = serde_json::to_value(GoalBlend::default()).unwrap();
-    assert_eq!(with["decel_offset_s"], 0.5);
+    assert_eq!(with["decel_offset_s"], 0.3);
 }
 
 #[test]
 fn a_hold_at_the_end_counts_as_deceleration_and_tiny_inputs_get_one_sample() {
     let joints = vec!["a".to_string()];
     let m = traj::min_jerk_move(joints.clone(), &[0.0], &[1.0], 1.2, DT).unwrap();
-    // The same move followed by 0.4 s standing at the goal.
-    let mut held = traj::Trajectory::zeros(DT, joints.clone(), m.len() + 8);
+    // The same move followed by 0.2 s standing at the goal.
+    let mut held = traj::Trajectory::zeros(DT, joints.clone(), m.len() + 4);
     for t in 0..held.len() {
         held.pos[(t, 0)] = m.pos[(t.min(m.len() - 1), 0)];
         if t < m.len() {
@@ -66,8 +66,8 @@ fn a_hold_at_the_end_counts_as_deceleration_and_tiny_inputs_get_one_sample() {
     }
     assert_eq!(
         goal_blend_samples(&held),
-        8,
-        "0.8 × ((0.6 + 0.4) s − 0.5 s) = 0.4 s"
+        6,
+        "0.6 × ((0.6 + 0.2) s − 0.3 s) = 0.3 s"
     );
     let one = traj::Trajectory::zeros(DT, joints.clone(), 1);
     assert_eq!(goal_blend_samples(&one), 1);
@@ -90,10 +90,10 @@ fn the_model_files_rule_ends_its_commands_and_bad_rules_are_refused() {
     let n = 2;
     let m = testing::model(Arch::Fc, n, 4);
     let joints = m.joints.clone();
-    let desired = traj::min_jerk_move(joints, &[0.1, -0.2], &[0.9, 0.4], 3.0, DT).unwrap();
+    let desired = traj::min_jerk_move(joints, &[0.1, -0.2], &[0.9, 0.4], 2.6, DT).unwrap();
     let t_len = desired.len();
     let k = goal_blend_samples(&desired);
-    assert_eq!(k, 16, "0.8 × (1.5 s of deceleration − 0.5 s) = 0.8 s");
+    assert_eq!(k, 12, "0.6 × (1.3 s of deceleration − 0.3 s) = 0.6 s");
     // One sample of blend: the commands before the final one are left as filtered.
     let mut short = m.clone();
     short.robot.goal_blend = GoalBlend::fixed(DT);

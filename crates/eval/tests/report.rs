@@ -134,6 +134,7 @@ fn synthetic() -> Results {
         lookahead: None,
         mixes: None,
         adaptation: None,
+        leads: None,
     }
 }
 
@@ -410,6 +411,13 @@ fn nan_in_results_is_a_typed_error_and_nothing_is_written() {
         Err(EvalError::NonFinite { field, .. }) => {
             assert_eq!(field, "pregrasp.per_trial[1].fin_dwh_clearance_m")
         }
+        other => panic!("expected NonFinite, got {other:?}"),
+    }
+    let mut results = synthetic();
+    results.leads = Some(vec![lead_row()]);
+    results.leads.as_mut().unwrap()[0].curve[1][1] = f64::NAN;
+    match write_report(dir.path(), &results, None) {
+        Err(EvalError::NonFinite { field, .. }) => assert_eq!(field, "leads[0].curve[1][1]"),
         other => panic!("expected NonFinite, got {other:?}"),
     }
     let mut ex = examples();
@@ -747,4 +755,48 @@ fn the_mix_table_names_the_mix_whose_worst_kind_is_best() {
         md.contains("Best: `functional=0.5,line=0.5` (worst kind +50%)."),
         "{md}"
     );
+}
+
+/// FIN-DWH of seed 7, its lead kept at 50 ms of the curve 0, 25, 50, 75 ms.
+fn lead_row() -> eval::LeadRow {
+    eval::LeadRow {
+        method: "fin_dwh".into(),
+        seed: 7,
+        lead_s: 0.05,
+        curve: vec![
+            [0.0, 0.0231],
+            [0.025, 0.0207],
+            [0.05, 0.0195],
+            [0.075, 0.0199],
+        ],
+    }
+}
+
+#[test]
+fn the_lead_table_shows_each_models_lead_and_its_error_at_zero_and_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut r = synthetic();
+    let md = |r: &Results| {
+        write_report(dir.path(), r, None).unwrap();
+        std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap()
+    };
+    assert!(
+        !md(&r).contains("Correction lead"),
+        "no section without leads"
+    );
+    r.leads = Some(vec![lead_row()]);
+    let text = md(&r);
+    assert!(text.contains("### Correction lead"), "{text}");
+    assert!(
+        text.contains("| fin_dwh | 7 | 50.0 | 0.0231 | 0.0195 |"),
+        "{text}"
+    );
+    // results.json keeps the rows; files written before the leads load without them.
+    let json = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
+    let back: Results = serde_json::from_str(&json).unwrap();
+    assert_eq!(back.leads, r.leads);
+    let mut old: serde_json::Value = serde_json::from_str(&json).unwrap();
+    old.as_object_mut().unwrap().remove("leads");
+    let old: Results = serde_json::from_value(old).unwrap();
+    assert!(old.leads.is_none());
 }

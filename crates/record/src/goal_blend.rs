@@ -7,7 +7,7 @@
 //! should be depends on the arm and on the motion's final deceleration D (from the last peak of
 //! the desired speed ‖θ̇d‖ over all joints to the end): the blend spans
 //! `decel_share` × (D − `decel_offset_s`), clamped into [`min_s`, `max_s`]. On Baxter that is
-//! 0.8 × (D − 0.5 s) within [0.1, 1.5] s: an abrupt stop needs the learned correction until
+//! 0.6 × (D − 0.3 s) within [0.1, 1.5] s: an abrupt stop needs the learned correction until
 //! nearly the end, a long approach needs it taken away early. Against the rule before it (half
 //! of D within [0.25, 1] s) the first such rule, 0.9 × (D − 0.5 s), settled 100 held-out
 //! motions sooner with the same tracking (the final `reproduce` over three training seeds:
@@ -17,7 +17,10 @@
 //! 0.114 → 0.097 s and 0.077 → 0.064 s, the tracking the same. Once feed-forward sent the
 //! acceleration matching its velocity command (`deploy::match_acceleration`), which brakes
 //! harder, the offset of 0.5 s was better again: chosen on seed 7 among six rules, checked on
-//! seed 1 (0.115 → 0.096 s at k = 1, BENCHMARKS.md). On Sawyer, whose plant lags more, a
+//! seed 1 (0.115 → 0.096 s at k = 1). Once feed-forward advanced the correction by each model's
+//! tuned lead (`deploy::advance_correction`), a blend that starts later and grows more slowly
+//! was better: 0.6 × (D − 0.3 s), chosen on seed 7 among 21 rules, checked on seed 1 (0.108 →
+//! 0.070 s at k = 1, the tracking the same; BENCHMARKS.md). On Sawyer, whose plant lags more, a
 //! fixed 0.25 s is better.
 //!
 //! [`min_s`]: GoalBlend::min_s
@@ -38,7 +41,7 @@ pub struct BadGoalBlend {
     pub reason: &'static str,
 }
 
-/// The goal blend's length rule. Default: Baxter's (0.8 × (deceleration − 0.5 s), 0.1–1.5 s).
+/// The goal blend's length rule. Default: Baxter's (0.6 × (deceleration − 0.3 s), 0.1–1.5 s).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GoalBlend {
@@ -58,8 +61,8 @@ pub struct GoalBlend {
 impl Default for GoalBlend {
     fn default() -> Self {
         Self {
-            decel_share: 0.8,
-            decel_offset_s: 0.5,
+            decel_share: 0.6,
+            decel_offset_s: 0.3,
             min_s: 0.1,
             max_s: 1.5,
         }
@@ -84,8 +87,8 @@ impl GoalBlend {
     /// True for the default rule. Files leave it out then, so a file without a goal blend
     /// takes the current default: Baxter files written before 2026-12-22 (which left out the
     /// rule of then, half the deceleration within 0.25–1 s) and before 2026-12-24 (0.9 × (D −
-    /// 0.5 s), then 0.8 × (D − 0.4 s)) end their commands with today's rule, the one measured
-    /// best for that arm.
+    /// 0.5 s), then 0.8 × (D − 0.4 s), then 0.8 × (D − 0.5 s)) end their commands with today's
+    /// rule, the one measured best for that arm.
     pub fn is_default(&self) -> bool {
         *self == GoalBlend::default()
     }
