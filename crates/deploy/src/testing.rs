@@ -22,6 +22,17 @@ fn values(seed: u64, count: usize, bound: f32) -> Vec<f32> {
         .collect()
 }
 
+/// A joint limit no test command reaches: ±10 rad, 100 rad/s, 100 N m, no acceleration limit.
+pub fn wide_limit() -> JointLimit {
+    JointLimit {
+        lower: -10.0,
+        upper: 10.0,
+        velocity: 100.0,
+        effort: 100.0,
+        acceleration: None,
+    }
+}
+
 /// A model of `arch` over `n` joints with the paper's window (lookahead 1), unit
 /// standardisation and seeded weights.
 pub fn model(arch: Arch, n: usize, seed: u64) -> ModelFile {

@@ -65,13 +65,7 @@ fn feedforward_sends_the_acceleration_of_its_final_velocity_command_within_the_l
     let t_len = d.len();
     let m = testing::model(Arch::FinDwh, 2, 3);
     let net = Net::new(&m).unwrap();
-    let free = JointLimit {
-        lower: -10.0,
-        upper: 10.0,
-        velocity: 100.0,
-        effort: 100.0,
-        acceleration: None,
-    };
+    let free = testing::wide_limit();
     let (cmd, _) = deploy::feedforward(&net, &d, &[free, free]).unwrap();
     // The raw commands keep θ̈d; the processed ones differ from it.
     let raw = deploy::commands_raw(&net, &mut net.workspace(), &d).unwrap();

@@ -5,7 +5,6 @@
 //! model file (saved and read back; missing reads 0; out of range refused, naming the field).
 
 use deploy::{advance_correction, testing, Arch, ModelFile, Net, MAX_LEAD_S};
-use robot::JointLimit;
 use std::path::Path;
 
 const DT: f64 = 0.05;
@@ -78,13 +77,7 @@ fn whole_and_fractional_leads_shift_the_correction_and_hold_the_end() {
 #[test]
 fn inside_the_trajectory_feedforward_with_a_lead_is_the_lead_free_correction_moved_earlier() {
     let d = desired();
-    let free = JointLimit {
-        lower: -10.0,
-        upper: 10.0,
-        velocity: 100.0,
-        effort: 100.0,
-        acceleration: None,
-    };
+    let free = testing::wide_limit();
     let limits = [free, free];
     let m0 = testing::model(Arch::Dwh, 2, 5);
     let lead = 2usize;

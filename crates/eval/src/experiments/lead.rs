@@ -60,7 +60,8 @@ pub fn tuning_motions(data: &Dataset, n: usize) -> Vec<Sample> {
 
 /// Runs every candidate of `plan` for `model` on `motions` on the plant `sim` and returns the
 /// row: the lead kept (s) and, per candidate, the lead (s) and the mean joint position error
-/// (rad). `key` names the model in errors and progress.
+/// (rad). `key` names the model in the row, errors and progress; the row's `seed` is 0, for
+/// the caller who knows the training seed to set.
 pub fn tune_lead(
     setup: &Setup,
     sim: &Simulator,
