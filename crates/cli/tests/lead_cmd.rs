@@ -1,6 +1,7 @@
-//! `foresight lead`: a given lead is written (to --out, the input left as it was), a lead out of
-//! range and a forward model are refused with their value named and nothing written, and one
-//! of `--data` or `--set` is required.
+//! `foresight lead`: a given lead is written (to --out, the input left as it was); a lead or a
+//! payload out of range, a missing dataset and a forward model are refused with their value
+//! named and nothing written; one of `--data` or `--set` is required. (Tuning itself runs in
+//! `reproduce --quick`'s end-to-end test and is checked against executions in eval's tests.)
 
 mod common;
 
@@ -48,6 +49,25 @@ fn a_given_lead_is_written_and_bad_ones_are_refused() {
         );
         assert!(!bad.exists(), "{value}: nothing written");
     }
+    // The plant is checked before the dataset is read: a payload out of range is named.
+    let missing = dir.path().join("none.fsd");
+    let err = refused(&[
+        "lead",
+        "--model",
+        s(&model),
+        "--data",
+        s(&missing),
+        "--payload",
+        "-1",
+    ]);
+    assert!(err.contains("payload") && err.contains("-1"), "{err}");
+    let err = refused(&["lead", "--model", s(&model), "--data", s(&missing)]);
+    assert!(err.contains("none.fsd"), "{err}");
+    assert_eq!(
+        std::fs::read(&model).unwrap(),
+        before,
+        "nothing written on a refusal"
+    );
     let err = refused(&["lead", "--model", s(&model)]);
     assert!(err.contains("--data") && err.contains("--set"), "{err}");
 

@@ -1,7 +1,8 @@
 //! `foresight lead`: set a model's correction lead (`deploy::advance_correction`), the time
 //! by which feed-forward sends the learned correction early.
 //!
-//! With `--data`, the lead is tuned on a simulated arm (`--profile`): each candidate, 0 to 2
+//! With `--data`, the lead is tuned on a simulated arm (`--profile`, with `--payload` kg at the
+//! gripper): each candidate, 0 to 2
 //! samples in quarter samples, runs on the last 30 training motions of the dataset, and the one
 //! with the lowest mean joint position error is kept (`eval::tune_lead`). With `--set`, the
 //! lead is given in seconds, for an engineer who has tried leads on the real arm. The model is
@@ -28,6 +29,9 @@ pub struct Args {
     set: Option<f64>,
     #[command(flatten)]
     profile: super::plant::PlantArg,
+    /// Payload at the gripper while tuning (kg), for a model fine-tuned on payload logs.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    payload: f64,
     /// Seed of the plant noise while tuning.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -67,9 +71,9 @@ pub fn run(args: &Args) -> Result<(), LeadCmdError> {
         model.lead_s = value;
         model.save(&out)?;
     } else if let Some(data) = &args.data {
-        let data = record::Dataset::load(data)?;
         let profile = args.profile.load()?;
-        let sim = sim::Simulator::new(&profile, 0.0)?;
+        let sim = sim::Simulator::new(&profile, args.payload)?;
+        let data = record::Dataset::load(data)?;
         let bars = Bars::new();
         let bar = bars.counter("lead", 0);
         let progress = |stage: &str, done: usize, total: usize| {
@@ -87,8 +91,9 @@ pub fn run(args: &Args) -> Result<(), LeadCmdError> {
         let row = eval::tune_and_save(&setup, &sim, &mut model, &motions, &key, &out)?;
         bar.finish_with_message("lead: tuned");
         println!(
-            "profile `{}`, {} training motions: mean joint position error per lead",
+            "profile `{}`, payload {} kg, {} training motions: mean joint position error per lead",
             profile.name,
+            args.payload,
             motions.len()
         );
         for [lead, pos] in &row.curve {
