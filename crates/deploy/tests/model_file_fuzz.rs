@@ -12,7 +12,7 @@ use deploy::{Arch, DeployError, ModelFile, Net};
 use std::path::Path;
 
 /// Keys and values of the metadata that mutations splice in.
-const TOKENS: [&str; 16] = [
+const TOKENS: [&str; 17] = [
     "fc",
     "rnn",
     "dwh",
@@ -29,20 +29,27 @@ const TOKENS: [&str; 16] = [
     "foresight-dataset",
     "__metadata__",
     "dtype",
+    "lead_s",
 ];
 
-/// Valid files of each architecture over 2 joints.
+/// Valid files of each architecture over 2 joints, the inverse ones also with a correction
+/// lead (so its key is in the metadata to be mutated).
 fn seeds() -> Vec<Vec<u8>> {
     let limits = vec![common::limit(-1.5, 1.5, 2.0, Some(10.0)); 2];
     let mut rng = fuzz::Rng::new(12);
-    Arch::ALL
-        .iter()
-        .map(|&arch| {
-            common::model(arch, &limits, 0.3, &mut rng)
-                .to_bytes()
-                .unwrap()
-        })
-        .collect()
+    let mut out = Vec::new();
+    for arch in Arch::ALL {
+        let m = common::model(arch, &limits, 0.3, &mut rng);
+        if arch.is_inverse() {
+            let led = ModelFile {
+                lead_s: 0.0625,
+                ..m.clone()
+            };
+            out.push(led.to_bytes().unwrap());
+        }
+        out.push(m.to_bytes().unwrap());
+    }
+    out
 }
 
 fn accepted_model_is_usable(m: &ModelFile) {
@@ -58,6 +65,15 @@ fn accepted_model_is_usable(m: &ModelFile) {
                 Ok(()) => assert!(y.iter().all(|v| v.is_finite()), "{y:?}"),
                 Err(DeployError::NonFinite { .. }) => {}
                 Err(e) => panic!("a step on a valid window failed: {e}"),
+            }
+            // Whole-trajectory feed-forward (lead, filter, blend, clamp): commands within the
+            // limits with finite values, or a typed error.
+            if m.arch.is_inverse() {
+                let d = traj::Trajectory::zeros(m.dt, m.joints.clone(), 12);
+                if let Ok((c, _)) = deploy::feedforward(&net, &d, &m.robot.limits) {
+                    assert!(c.pos.iter().chain(c.vel.iter()).all(|v| v.is_finite()));
+                    deploy::check_limits(&c, &m.robot.limits).expect("clamped commands");
+                }
             }
         }
         Err(DeployError::Param { .. } | DeployError::Data(_)) => {}
