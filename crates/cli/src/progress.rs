@@ -95,6 +95,12 @@ impl Bar {
         self.log(false);
     }
 
+    /// `done` of `total` steps: the callbacks of collection and evaluation report both.
+    pub fn set_progress(&self, done: usize, total: usize) {
+        self.set_length(total as u64);
+        self.set_position(done as u64);
+    }
+
     pub fn set_message(&self, msg: impl Into<Cow<'static, str>>) {
         self.bar.set_message(msg);
     }

@@ -32,6 +32,7 @@ pub use experiments::{
     adaptation, examples, kinds_suite, lookahead_study, main_table, mix_study, payload_table,
     pregrasp, run_all, speed_sweep, tune_and_save, tune_lead, tuning_motions, AdaptationPlan,
     LeadPlan, LookaheadEpoch, Methods, MixRow, MixStudy, PregraspGeometry, Progress, Scale, Setup,
+    TUNING_MOTIONS,
 };
 pub use geometry::OrientedBox;
 pub use report::{write_report, REPORT_MD, RESULTS_JSON};

@@ -170,8 +170,8 @@ impl Trained {
         data: &Dataset,
         work: &Path,
     ) -> Result<Vec<crate::LeadRow>, EvalError> {
-        let sim = crate::experiments::lead::plant(setup)?;
-        let motions = crate::tuning_motions(data, crate::LeadPlan::default().n);
+        let sim = crate::experiments::simulator(setup, 0.0)?;
+        let motions = crate::tuning_motions(data);
         let first = self.seeds.first().copied().unwrap_or_default();
         let mut rows = Vec::new();
         for job in jobs(&self.seeds) {

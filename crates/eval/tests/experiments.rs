@@ -501,7 +501,6 @@ fn lead_tuning_keeps_the_lowest_error_of_its_curve_and_each_point_is_that_lead_e
         }
     }
     let plan = eval::LeadPlan {
-        n: 3,
         candidates: vec![0.0, 1.0, 2.0],
     };
     let row = eval::tune_lead(&setup, &sim, &model, &motions, &plan, "fc").unwrap();

@@ -78,8 +78,7 @@ pub fn run(args: &Args) -> Result<(), CollectError> {
         .map(|bag| super::import::log_every(bag, &profile, args.bag_hz))
         .transpose()?;
     let progress = |done, total| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
+        bar.set_progress(done, total);
     };
     let (minutes, seed, payload) = (args.minutes, args.seed, args.payload);
     let (data, sensed) = match every {

@@ -77,8 +77,7 @@ pub fn run(args: &Args) -> Result<(), LeadCmdError> {
         let bars = Bars::new();
         let bar = bars.counter("lead", 0);
         let progress = |stage: &str, done: usize, total: usize| {
-            bar.set_length(total as u64);
-            bar.set_position(done as u64);
+            bar.set_progress(done, total);
             bar.set_message(stage.to_string());
         };
         let setup = Setup {
@@ -86,7 +85,7 @@ pub fn run(args: &Args) -> Result<(), LeadCmdError> {
             seed: args.seed,
             progress: &progress,
         };
-        let motions = eval::tuning_motions(&data, eval::LeadPlan::default().n);
+        let motions = eval::tuning_motions(&data);
         let key = model.arch.to_string();
         let row = eval::tune_and_save(&setup, &sim, &mut model, &motions, &key, &out)?;
         bar.finish_with_message("lead: tuned");

@@ -150,8 +150,7 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
         Mode::PositionWId,
         0.0,
         |done, total| {
-            bar.set_length(total as u64);
-            bar.set_position(done as u64);
+            bar.set_progress(done, total);
         },
     )?;
     bar.finish_with_message(format!("collect: {} trajectories", data.records.len()));
@@ -192,8 +191,7 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
     };
     let bar = bars.counter("evaluate", 0);
     let progress = |stage: &str, done: usize, total: usize| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
+        bar.set_progress(done, total);
         bar.set_message(format!("evaluate: {stage}"));
     };
     let setup = Setup {

@@ -204,7 +204,7 @@ pub fn adaptation(
                 source: Box::new(source),
             })?;
         (setup.progress)(&tune, 1, 1);
-        let motions = super::lead::tuning_motions(&data, super::lead::LeadPlan::default().n);
+        let motions = super::lead::tuning_motions(&data);
         super::lead::tune_and_save(setup, &loaded, &mut tuned, &motions, &label, &out)?;
         let (epochs, best_epoch) = tuned
             .train

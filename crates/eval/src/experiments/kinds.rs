@@ -136,7 +136,7 @@ pub fn mix_study(setup: &Setup, study: &MixStudy, work: &Path) -> Result<Vec<Mix
         progress: None,
         resume: false,
     };
-    let plant = super::lead::plant(setup)?;
+    let plant = super::simulator(setup, 0.0)?;
     let mut rows = Vec::with_capacity(study.mixes.len());
     for (i, mix) in study.mixes.iter().enumerate() {
         let stage = format!("mix {mix}: collect");
@@ -156,7 +156,7 @@ pub fn mix_study(setup: &Setup, study: &MixStudy, work: &Path) -> Result<Vec<Mix
         };
         let fin = train(Learned::Fin, None)?;
         let mut fin_dwh = train(Learned::FinDwh, Some(&fin))?;
-        let motions = super::lead::tuning_motions(&data, super::lead::LeadPlan::default().n);
+        let motions = super::lead::tuning_motions(&data);
         let key = Learned::FinDwh.key();
         let path = out(Learned::FinDwh);
         super::lead::tune_and_save(setup, &plant, &mut fin_dwh, &motions, key, &path)?;

@@ -21,33 +21,29 @@ use traj::Sample;
 /// Index offset of the tuning motions' noise streams, past any evaluation set.
 pub const TUNING_FIRST: usize = 1 << 20;
 
-/// What the tuning runs.
+/// Training motions a lead is tuned on: the last of the model's dataset.
+pub const TUNING_MOTIONS: usize = 30;
+
+/// The candidate leads to try.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LeadPlan {
-    /// Training motions executed per candidate (the last of the dataset).
-    pub n: usize,
     /// Candidate leads, in samples of the model's dt, in order.
     pub candidates: Vec<f64>,
 }
 
 impl Default for LeadPlan {
-    /// 30 motions; 0, 0.25, …, 2 samples.
+    /// 0, 0.25, …, 2 samples.
     fn default() -> Self {
         LeadPlan {
-            n: 30,
             candidates: (0..=8).map(|i| f64::from(i) * 0.25).collect(),
         }
     }
 }
 
-/// The plant of `setup` without payload, where the main models are tuned.
-pub(crate) fn plant(setup: &Setup) -> Result<Simulator, EvalError> {
-    super::main_table::simulator(setup, 0.0)
-}
-
-/// The last `n` recordings of `data` as motions (their desired trajectories and speeds).
-pub fn tuning_motions(data: &Dataset, n: usize) -> Vec<Sample> {
-    let skip = data.records.len().saturating_sub(n);
+/// The last [`TUNING_MOTIONS`] recordings of `data` as motions (their desired trajectories and
+/// speeds).
+pub fn tuning_motions(data: &Dataset) -> Vec<Sample> {
+    let skip = data.records.len().saturating_sub(TUNING_MOTIONS);
     data.records[skip..]
         .iter()
         .map(|r| Sample {

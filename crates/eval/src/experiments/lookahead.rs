@@ -133,8 +133,8 @@ fn train_jobs(
         })?;
         done.extend(trained);
     }
-    let sim = super::lead::plant(setup)?;
-    let motions = super::lead::tuning_motions(data, super::lead::LeadPlan::default().n);
+    let sim = simulator(setup, 0.0)?;
+    let motions = super::lead::tuning_motions(data);
     for (job, model) in jobs.iter().zip(&mut done) {
         if job.method != Learned::Fin {
             let out = job.out(dir, seed, primary);

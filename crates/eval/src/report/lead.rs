@@ -21,7 +21,7 @@ pub(crate) fn lead_section(out: &mut String, rows: Option<&Vec<LeadRow>>) {
     let _ = writeln!(
         out,
         "Feed-forward sends each model's correction (command − desired) earlier by the model's lead: the inverse models place it late. The lead is tuned per model on the plant, on the last {} training motions of its dataset (never an evaluation motion), from 0 to 2 samples in quarter samples, keeping the lowest mean joint position error. The models of the lookahead and training-mix studies and the payload fine-tunes are tuned the same way (the fine-tunes with the payload). Errors are on the tuning motions.\n",
-        crate::LeadPlan::default().n
+        crate::TUNING_MOTIONS
     );
     head(
         out,
