@@ -117,9 +117,19 @@ fn a_minute_of_payload_logs_fine_tunes_fin_dwh_and_is_scored_like_the_payload_ta
     assert_eq!(row.epochs, 3);
     assert!(row.payload.mean.is_finite() && row.no_payload.mean.is_finite());
 
+    // The fine-tune is scored on the study's evaluation motions (never its own logs), with
+    // and without the payload, as Table III scores a model.
+    let tuned = ModelFile::load(&dir.path().join("fin_dwh_adapt_1min.safetensors")).unwrap();
+    let adapted = Methods {
+        fin_dwh: Some(&tuned),
+        ..Methods::default()
+    };
+    let table = payload_table(&setup, &adapted, &motions, &[1.1, 0.0]).unwrap();
+    assert_eq!(row.payload, table[1].pos);
+    assert_eq!(row.no_payload, table[3].pos);
+
     // The fine-tuned file: from the base, its FIN untouched, better on the payload logs than
     // the base was before the first step.
-    let tuned = ModelFile::load(&dir.path().join("fin_dwh_adapt_1min.safetensors")).unwrap();
     assert_eq!(tuned.fin, base.fin);
     assert_eq!(tuned.norm, base.norm);
     let info = tuned.train.as_ref().unwrap();

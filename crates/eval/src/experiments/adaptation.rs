@@ -204,8 +204,8 @@ pub fn adaptation(
                 source: Box::new(source),
             })?;
         (setup.progress)(&tune, 1, 1);
-        let motions = super::lead::tuning_motions(&data);
-        super::lead::tune_and_save(setup, &loaded, &mut tuned, &motions, &label, &out)?;
+        let tuning = super::lead::tuning_motions(&data);
+        super::lead::tune_and_save(setup, &loaded, &mut tuned, &tuning, &label, &out)?;
         let (epochs, best_epoch) = tuned
             .train
             .as_ref()
