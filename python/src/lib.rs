@@ -163,7 +163,7 @@ impl Model {
         self.file.robot.name.clone()
     }
 
-    /// How far feed-forward advances the learned correction (s; `foresight lead` sets it).
+    /// How far feed-forward advances the learned correction (s; `foresight tune` sets it).
     #[getter]
     fn lead_s(&self) -> f64 {
         self.file.lead_s

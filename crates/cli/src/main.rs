@@ -36,8 +36,9 @@ enum Command {
     Train(cmd::train::Args),
     /// Turn a desired trajectory CSV into feed-forward commands with a trained model.
     Feedforward(cmd::feedforward::Args),
-    /// Set a model's correction lead: tuned on a simulated arm with training motions, or given.
-    Lead(cmd::lead::Args),
+    /// Tune a model's correction lead and goal blend on a simulated arm with training motions,
+    /// or set a given lead.
+    Tune(cmd::tune::Args),
     /// List the model architectures with their parameter counts.
     Models(cmd::models::Args),
     /// Run a desired trajectory (or learned commands) on a simulated arm and print its metrics.
@@ -74,7 +75,7 @@ fn main() -> ExitCode {
         Command::Calibrate(args) => cmd::calibrate::run(&args).map_err(Into::into),
         Command::Train(args) => cmd::train::run(&args).map_err(Into::into),
         Command::Feedforward(args) => cmd::feedforward::run(&args).map_err(Into::into),
-        Command::Lead(args) => cmd::lead::run(&args).map_err(Into::into),
+        Command::Tune(args) => cmd::tune::run(&args).map_err(Into::into),
         Command::Models(args) => cmd::models::run(&args).map_err(Into::into),
         Command::Simulate(args) => cmd::simulate::run(&args).map_err(Into::into),
         Command::Plan(args) => cmd::plan::run(&args).map_err(Into::into),

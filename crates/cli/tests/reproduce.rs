@@ -99,21 +99,39 @@ fn quick_reproduction_writes_every_table_and_figure_and_beats_the_baseline() {
         assert!(v.is_finite(), "{path} = {v}");
     }
 
-    // Every inverse model's lead was tuned (quick: 2 seeds × FC, RNN, DWH, FIN-DWH, and the
-    // ablation once), within the 2-sample range, and the model files carry the kept lead.
-    let leads = results["leads"].as_array().expect("results.leads");
-    assert_eq!(leads.len(), 9, "{leads:?}");
-    for row in leads {
+    // Every inverse model's lead and goal blend were tuned (quick: 2 seeds × FC, RNN, DWH,
+    // FIN-DWH, and the ablation once): the lead within the 2-sample range, the blend one of
+    // its curve's (the arm's rule first), and the model files carry what was kept.
+    let rows = results["tuning"].as_array().expect("results.tuning");
+    assert_eq!(rows.len(), 9, "{rows:?}");
+    let arm = serde_json::to_value(record::GoalBlend::default()).unwrap();
+    let plan = eval::BlendPlan::default().candidates.len();
+    for row in rows {
         let lead = row["lead_s"].as_f64().unwrap();
         assert!((0.0..=0.1 + 1e-12).contains(&lead), "{row}");
-        assert_eq!(row["curve"].as_array().map(Vec::len), Some(9), "{row}");
+        assert_eq!(row["lead_curve"].as_array().map(Vec::len), Some(9), "{row}");
+        let blends = row["blend_curve"].as_array().unwrap();
+        assert_eq!(blends[0]["rule"], arm, "{row}");
+        assert_eq!(
+            blends.len(),
+            plan,
+            "the arm's rule is one of the plan's: {row}"
+        );
+        assert!(
+            blends.iter().any(|p| p["rule"] == row["goal_blend"]),
+            "{row}"
+        );
     }
-    let primary = leads
+    let primary = rows
         .iter()
         .find(|r| r["method"] == "fin_dwh" && r["seed"] == 1)
         .unwrap();
     let file = deploy::ModelFile::load(&work.join("fin_dwh.safetensors")).unwrap();
     assert_eq!(Some(file.lead_s), primary["lead_s"].as_f64());
+    assert_eq!(
+        serde_json::to_value(&file.robot.goal_blend).unwrap(),
+        primary["goal_blend"]
+    );
 
     let (base, fin_dwh) = (mean(&results, "baseline"), mean(&results, "fin_dwh"));
     assert!(

@@ -19,8 +19,9 @@
 //!    Smoothing only the small learned correction removes the noise the paper's filter is
 //!    for and leaves the desired trajectory exact: on 40 held-out Baxter motions the same
 //!    FIN-DWH model tracks 15 % better (BENCHMARKS.md);
-//! 3. over the last part of the final deceleration (the arm's [`GoalBlend`], from the model
-//!    file: on Baxter 0.6 × (its length − 0.3 s), 0.1 to 1.5 s) the commands are blended
+//! 3. over the last part of the final deceleration (the model file's [`GoalBlend`]: the arm's
+//!    rule, on Baxter 0.6 × (its length − 0.3 s) within 0.1 to 1.5 s, unless tuned for the
+//!    model, as `foresight tune` and `reproduce` do) the commands are blended
 //!    smoothly back onto the desired trajectory, so the final command is exactly the goal
 //!    (θd(T−1), θ̇d(T−1)). The inner controller holds the final command until the arm
 //!    settles, and its integral action drives the arm exactly there: a learned correction,

@@ -13,7 +13,7 @@
 //! Baxter; BENCHMARKS.md).
 //!
 //! The lead is a property of a model on a plant: `eval::tune_lead` picks it from executions of
-//! training motions (never the evaluation motions), and `foresight lead` writes it into a model
+//! training motions (never the evaluation motions), and `foresight tune` writes it into a model
 //! file. Measured on 100 held-out Baxter motions, three FIN-DWH models at k = 1: one sample
 //! (50 ms) took the joint position error from 0.0194 to 0.0161 rad and the end-effector error
 //! from 0.69 to 0.54 cm; the k = 5 models, which see the future themselves, gain nothing.

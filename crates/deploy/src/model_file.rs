@@ -65,7 +65,8 @@ pub struct RobotInfo {
     pub name: String,
     /// Limits, in the model's joint order.
     pub limits: Vec<JointLimit>,
-    /// The arm's goal blend ([`GoalBlend`], from the training data); left out of the file when
+    /// How this model's commands end ([`GoalBlend`]): the arm's rule from the training data,
+    /// unless tuned for the model on the plant (`eval::tune_and_save`); left out of the file when
     /// it is the default, and a file without it reads as the current default
     /// ([`GoalBlend::is_default`]).
     #[serde(default, skip_serializing_if = "GoalBlend::is_default")]

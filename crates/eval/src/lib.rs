@@ -30,16 +30,16 @@ pub use error::EvalError;
 pub use experiments::examples::{EefPaths, ExampleData, JointSeries, PregraspTrace};
 pub use experiments::{
     adaptation, examples, kinds_suite, lookahead_study, main_table, mix_study, payload_table,
-    pregrasp, run_all, speed_sweep, tune_and_save, tune_lead, tuning_motions, AdaptationPlan,
-    LeadPlan, LookaheadEpoch, Methods, MixRow, MixStudy, PregraspGeometry, Progress, Scale, Setup,
-    TUNING_MOTIONS,
+    pregrasp, run_all, speed_sweep, tune_and_save, tune_blend, tune_lead, tuning_motions,
+    AdaptationPlan, BlendPlan, LeadPlan, LookaheadEpoch, Methods, MixRow, MixStudy,
+    PregraspGeometry, Progress, Scale, Setup, BLEND_MOTIONS, BLEND_POS_TOLERANCE, LEAD_MOTIONS,
 };
 pub use geometry::OrientedBox;
 pub use report::{write_report, REPORT_MD, RESULTS_JSON};
 pub use results::{
-    AdaptationLimits, AdaptationRow, AdaptationSummary, Improvement, KindRow, KindsSummary,
-    LeadRow, LookaheadRow, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results,
-    RunInfo, SeedSpread, SpeedRow,
+    AdaptationLimits, AdaptationRow, AdaptationSummary, BlendPoint, Improvement, KindRow,
+    KindsSummary, LookaheadRow, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results,
+    RunInfo, SeedSpread, SpeedRow, TuneRow,
 };
 pub use schedule::{train_all, Job, Learned, Trained};
 pub use simulate::{simulate, Metrics, Simulated};

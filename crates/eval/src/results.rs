@@ -7,6 +7,7 @@
 
 use crate::stat::{improvement_pct, Stat};
 use crate::EvalError;
+use record::GoalBlend;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -292,24 +293,41 @@ pub struct Results {
     /// The payload-adaptation study, when it was run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub adaptation: Option<AdaptationSummary>,
-    /// The correction lead tuned for each model of the main tables (`experiments::lead`),
-    /// when tuned.
+    /// Each model of the main tables' deployment settings, tuned on training motions
+    /// (`experiments::tune`): its correction lead and goal blend, when tuned.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub leads: Option<Vec<LeadRow>>,
+    pub tuning: Option<Vec<TuneRow>>,
 }
 
-/// One model's correction-lead tuning on training motions.
+/// One model's deployment settings, tuned on the plant with training motions
+/// (`experiments::tune`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct LeadRow {
+pub struct TuneRow {
     /// The method's key (`fin_dwh`, …).
     pub method: String,
     /// Its training seed.
     pub seed: u64,
-    /// The lead kept (s).
+    /// The correction lead kept (s).
     pub lead_s: f64,
-    /// Per candidate: the lead (s) and the mean joint position error on the tuning motions
-    /// (rad).
-    pub curve: Vec<[f64; 2]>,
+    /// Per candidate lead: the lead (s) and the mean joint position error on the lead's tuning
+    /// motions (rad).
+    pub lead_curve: Vec<[f64; 2]>,
+    /// The goal blend kept.
+    pub goal_blend: GoalBlend,
+    /// Per candidate blend, with the kept lead: the rule and its means on the blend's tuning
+    /// motions. The first is the rule the model was trained with (its arm's).
+    pub blend_curve: Vec<BlendPoint>,
+}
+
+/// One candidate goal blend's means on the tuning motions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BlendPoint {
+    /// The rule.
+    pub rule: GoalBlend,
+    /// Mean joint position error (rad).
+    pub pos: f64,
+    /// Mean extra time to settle (s).
+    pub extra_s: f64,
 }
 
 /// One method with one lookahead k in the lookahead study.
@@ -555,13 +573,28 @@ impl Results {
         for (i, m) in self.mixes.iter().flatten().enumerate() {
             m.suite.check(&format!("mixes[{i}].suite"))?;
         }
-        self.leads.check("leads")?;
+        self.tuning.check("tuning")?;
         self.adaptation.check("adaptation")
     }
 }
 
-impl Finite for LeadRow {
+impl Finite for TuneRow {
     fn check(&self, path: &str) -> Result<(), EvalError> {
-        check_fields!(self, path, lead_s, curve)
+        Finite::check(&self.goal_blend, &format!("{path}.goal_blend"))?;
+        check_fields!(self, path, lead_s, lead_curve, blend_curve)
+    }
+}
+
+impl Finite for BlendPoint {
+    fn check(&self, path: &str) -> Result<(), EvalError> {
+        Finite::check(&self.rule, &format!("{path}.rule"))?;
+        check_fields!(self, path, pos, extra_s)
+    }
+}
+
+/// (`GoalBlend::check` is the rule's own range check; this is the finiteness walk's.)
+impl Finite for GoalBlend {
+    fn check(&self, path: &str) -> Result<(), EvalError> {
+        check_fields!(self, path, decel_share, decel_offset_s, min_s, max_s)
     }
 }

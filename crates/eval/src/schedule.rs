@@ -161,17 +161,17 @@ impl Trained {
         }
     }
 
-    /// Tunes the correction lead of every inverse model on the plant of `setup` with the last
-    /// training motions of `data` ([`crate::tune_and_save`]), rewriting each file under `work`
-    /// where [`Job::file`] put it. Rows in [`jobs`] order, so the same for any completion order.
-    pub fn tune_leads(
+    /// Tunes the correction lead and goal blend of every inverse model on the plant of `setup`
+    /// with the last training motions of `data` ([`crate::tune_and_save`]), rewriting each file
+    /// under `work` where [`Job::file`] put it. Rows in [`jobs`] order, so the same for any
+    /// completion order.
+    pub fn tune(
         &mut self,
         setup: &crate::Setup,
         data: &Dataset,
         work: &Path,
-    ) -> Result<Vec<crate::LeadRow>, EvalError> {
+    ) -> Result<Vec<crate::TuneRow>, EvalError> {
         let sim = crate::experiments::simulator(setup, 0.0)?;
-        let motions = crate::tuning_motions(data);
         let first = self.seeds.first().copied().unwrap_or_default();
         let mut rows = Vec::new();
         for job in jobs(&self.seeds) {
@@ -183,7 +183,7 @@ impl Trained {
             }
             let key = job.method.key();
             let path = job.file(work, first);
-            let mut row = crate::tune_and_save(setup, &sim, model, &motions, key, &path)?;
+            let mut row = crate::tune_and_save(setup, &sim, model, data, key, &path)?;
             row.seed = job.seed;
             rows.push(row);
         }

@@ -481,15 +481,10 @@ fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
     }
 }
 
-#[test]
-fn lead_tuning_keeps_the_lowest_error_of_its_curve_and_each_point_is_that_lead_executed() {
-    let profile = Profile::baxter();
-    let setup = common::setup(&profile, SEED);
-    let motions = eval::calibrate::eval_motions(&profile, 3, 1.0, SEED).unwrap();
-    let sim = sim::Simulator::new(&profile, 0.0).unwrap();
-    let (joints, dt) = (motions[0].traj.joints.clone(), motions[0].traj.dt);
-    // The identity FC plus one ReLU path: joint 0's position correction is 0.05 s · max(θ̇₀(t+1), 0),
-    // a correction that varies along the motion, so the lead changes the commands.
+/// The identity FC plus one ReLU path: joint 0's position correction is
+/// 0.05 s · max(θ̇₀(t+1), 0), a correction that varies along the motion, so the lead and the
+/// goal blend change the commands.
+fn ramp_fc(joints: Vec<String>, dt: f64) -> deploy::ModelFile {
     let mut model = identity_fc(joints.clone(), dt);
     let n = joints.len();
     for p in &mut model.params.list {
@@ -500,52 +495,151 @@ fn lead_tuning_keeps_the_lowest_error_of_its_curve_and_each_point_is_that_lead_e
             _ => {}
         }
     }
+    model
+}
+
+/// Independent path for a tuning point: `model`'s feed-forward executed on `motions` with the
+/// tuning noise seeds; the mean joint position error (rad) and extra time (s).
+fn tuning_means(
+    sim: &sim::Simulator,
+    model: &deploy::ModelFile,
+    motions: &[traj::Sample],
+) -> [f64; 2] {
+    let net = deploy::Net::new(model).unwrap();
+    let mut sum = [0.0; 2];
+    for (i, mo) in motions.iter().enumerate() {
+        let (cmd, _) = deploy::feedforward(&net, &mo.traj, sim.arm().limits()).unwrap();
+        let seed = sim::job_seed(SEED, eval::experiments::tune::TUNING_FIRST + i);
+        let rec = sim
+            .run(
+                Mode::PositionWId,
+                &mo.traj,
+                &cmd,
+                mo.speed,
+                seed,
+                Default::default(),
+            )
+            .unwrap()
+            .recording;
+        sum[0] += eval::metrics::pos_error(&mo.traj, &rec.achieved).unwrap();
+        sum[1] += rec.extra_s;
+    }
+    sum.map(|v| v / motions.len() as f64)
+}
+
+#[test]
+fn lead_tuning_keeps_the_lowest_error_of_its_curve_and_each_point_is_that_lead_executed() {
+    let profile = Profile::baxter();
+    let setup = common::setup(&profile, SEED);
+    let motions = eval::calibrate::eval_motions(&profile, 3, 1.0, SEED).unwrap();
+    let sim = sim::Simulator::new(&profile, 0.0).unwrap();
+    let (joints, dt) = (motions[0].traj.joints.clone(), motions[0].traj.dt);
+    let model = ramp_fc(joints.clone(), dt);
     let plan = eval::LeadPlan {
         candidates: vec![0.0, 1.0, 2.0],
     };
-    let row = eval::tune_lead(&setup, &sim, &model, &motions, &plan, "fc").unwrap();
-    let leads: Vec<f64> = row.curve.iter().map(|p| p[0]).collect();
+    let (lead_s, curve) = eval::tune_lead(&setup, &sim, &model, &motions, &plan, "fc").unwrap();
+    let leads: Vec<f64> = curve.iter().map(|p| p[0]).collect();
     assert_eq!(leads, [0.0, dt, 2.0 * dt]);
-    let best = row
-        .curve
-        .iter()
-        .min_by(|a, b| a[1].total_cmp(&b[1]))
-        .unwrap();
-    assert_eq!(row.lead_s, best[0]);
-    // Independent path: each point is the lead's commands executed with the tuning noise seeds.
-    let arm = sim.arm().clone();
+    let best = curve.iter().min_by(|a, b| a[1].total_cmp(&b[1])).unwrap();
+    assert_eq!(lead_s, best[0]);
     let mut spread = (f64::INFINITY, 0.0f64);
-    for [lead, pos] in &row.curve {
+    for [lead, pos] in &curve {
         let m = deploy::ModelFile {
             lead_s: *lead,
             ..model.clone()
         };
-        let net = deploy::Net::new(&m).unwrap();
-        let mut sum = 0.0;
-        for (i, mo) in motions.iter().enumerate() {
-            let (cmd, _) = deploy::feedforward(&net, &mo.traj, arm.limits()).unwrap();
-            let seed = sim::job_seed(SEED, eval::experiments::lead::TUNING_FIRST + i);
-            let rec = sim
-                .run(
-                    Mode::PositionWId,
-                    &mo.traj,
-                    &cmd,
-                    mo.speed,
-                    seed,
-                    Default::default(),
-                )
-                .unwrap()
-                .recording;
-            sum += eval::metrics::pos_error(&mo.traj, &rec.achieved).unwrap();
-        }
-        let mean = sum / motions.len() as f64;
+        let [mean, _] = tuning_means(&sim, &m, &motions);
         assert!((mean - pos).abs() < 1e-12, "lead {lead}: {mean} vs {pos}");
         spread = (spread.0.min(mean), spread.1.max(mean));
     }
     assert!(spread.1 - spread.0 > 1e-6, "the lead matters: {spread:?}");
     // Where the lead changes nothing (no correction), the smallest lead is kept.
     let flat = identity_fc(joints, dt);
-    let row = eval::tune_lead(&setup, &sim, &flat, &motions, &plan, "fc").unwrap();
-    assert_eq!(row.lead_s, 0.0);
-    assert!(row.curve.iter().all(|p| p[1] == row.curve[0][1]));
+    let (lead_s, curve) = eval::tune_lead(&setup, &sim, &flat, &motions, &plan, "fc").unwrap();
+    assert_eq!(lead_s, 0.0);
+    assert!(curve.iter().all(|p| p[1] == curve[0][1]));
+}
+
+#[test]
+fn blend_tuning_starts_from_the_models_rule_and_keeps_the_soonest_settle_within_the_tolerance() {
+    let profile = Profile::baxter();
+    let setup = common::setup(&profile, SEED);
+    let motions = eval::calibrate::eval_motions(&profile, 3, 1.0, SEED).unwrap();
+    let sim = sim::Simulator::new(&profile, 0.0).unwrap();
+    let (joints, dt) = (motions[0].traj.joints.clone(), motions[0].traj.dt);
+    let model = ramp_fc(joints.clone(), dt);
+    let own = model.robot.goal_blend.clone();
+    let plan = eval::BlendPlan {
+        candidates: vec![
+            record::GoalBlend::fixed(0.1),
+            own.clone(),
+            record::GoalBlend::fixed(1.0),
+        ],
+    };
+    let (kept, curve) = eval::tune_blend(&setup, &sim, &model, &motions, &plan, "fc").unwrap();
+    let rules: Vec<_> = curve.iter().map(|p| p.rule.clone()).collect();
+    assert_eq!(
+        rules,
+        [
+            own.clone(),
+            plan.candidates[0].clone(),
+            plan.candidates[2].clone()
+        ],
+        "the model's own rule first, and not twice"
+    );
+    // Independent path: each point is its rule's commands executed with the tuning seeds.
+    for p in &curve {
+        let mut m = model.clone();
+        m.robot.goal_blend = p.rule.clone();
+        let [pos, extra] = tuning_means(&sim, &m, &motions);
+        assert!(
+            (pos - p.pos).abs() < 1e-12,
+            "{}: {pos} vs {}",
+            p.rule,
+            p.pos
+        );
+        assert!(
+            (extra - p.extra_s).abs() < 1e-12,
+            "{}: {extra} vs {}",
+            p.rule,
+            p.extra_s
+        );
+    }
+    assert!(
+        curve.iter().any(|p| p.pos != curve[0].pos),
+        "the blend matters: {curve:?}"
+    );
+    // The rule, recomputed: the first of the lowest extra times among the points within 1 %
+    // of the own rule's position error.
+    let within: Vec<_> = curve
+        .iter()
+        .filter(|p| p.pos <= curve[0].pos * 1.01)
+        .collect();
+    let soonest = within
+        .iter()
+        .map(|p| p.extra_s)
+        .fold(f64::INFINITY, f64::min);
+    let expect = within.iter().find(|p| p.extra_s == soonest).unwrap();
+    assert_eq!(kept, expect.rule);
+    // Where the blend changes nothing (no correction), the model's own rule is kept.
+    let flat = identity_fc(joints, dt);
+    let (kept, curve) = eval::tune_blend(&setup, &sim, &flat, &motions, &plan, "fc").unwrap();
+    assert_eq!(kept, own);
+    assert!(curve
+        .iter()
+        .all(|p| p.pos == curve[0].pos && p.extra_s == curve[0].extra_s));
+    // Nothing to try is refused.
+    let none = eval::BlendPlan { candidates: vec![] };
+    let err = eval::tune_blend(&setup, &sim, &model, &motions, &none, "fc").unwrap_err();
+    assert!(
+        matches!(
+            err,
+            EvalError::InvalidOption {
+                what: "goal-blend tuning",
+                ..
+            }
+        ),
+        "{err}"
+    );
 }

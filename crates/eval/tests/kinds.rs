@@ -121,7 +121,7 @@ fn old_results_files_load_without_kinds_and_new_ones_keep_them() {
         lookahead: None,
         mixes: None,
         adaptation: None,
-        leads: None,
+        tuning: None,
     };
     let old = serde_json::to_string(&r).unwrap();
     assert!(!old.contains("\"kinds\""));

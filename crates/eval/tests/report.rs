@@ -134,7 +134,7 @@ fn synthetic() -> Results {
         lookahead: None,
         mixes: None,
         adaptation: None,
-        leads: None,
+        tuning: None,
     }
 }
 
@@ -414,10 +414,21 @@ fn nan_in_results_is_a_typed_error_and_nothing_is_written() {
         other => panic!("expected NonFinite, got {other:?}"),
     }
     let mut results = synthetic();
-    results.leads = Some(vec![lead_row()]);
-    results.leads.as_mut().unwrap()[0].curve[1][1] = f64::NAN;
+    results.tuning = Some(vec![tune_row()]);
+    results.tuning.as_mut().unwrap()[0].lead_curve[1][1] = f64::NAN;
     match write_report(dir.path(), &results, None) {
-        Err(EvalError::NonFinite { field, .. }) => assert_eq!(field, "leads[0].curve[1][1]"),
+        Err(EvalError::NonFinite { field, .. }) => {
+            assert_eq!(field, "tuning[0].lead_curve[1][1]")
+        }
+        other => panic!("expected NonFinite, got {other:?}"),
+    }
+    let mut results = synthetic();
+    results.tuning = Some(vec![tune_row()]);
+    results.tuning.as_mut().unwrap()[0].blend_curve[1].extra_s = f64::INFINITY;
+    match write_report(dir.path(), &results, None) {
+        Err(EvalError::NonFinite { field, .. }) => {
+            assert_eq!(field, "tuning[0].blend_curve[1].extra_s")
+        }
         other => panic!("expected NonFinite, got {other:?}"),
     }
     let mut ex = examples();
@@ -757,23 +768,43 @@ fn the_mix_table_names_the_mix_whose_worst_kind_is_best() {
     );
 }
 
-/// FIN-DWH of seed 7, its lead kept at 50 ms of the curve 0, 25, 50, 75 ms.
-fn lead_row() -> eval::LeadRow {
-    eval::LeadRow {
+/// FIN-DWH of seed 7: its lead kept at 50 ms of the curve 0, 25, 50, 75 ms, then its goal
+/// blend 0.8 × (D − 0.5 s) kept over the arm's rule.
+fn tune_row() -> eval::TuneRow {
+    let arm = record::GoalBlend::default();
+    let later = record::GoalBlend {
+        decel_share: 0.8,
+        decel_offset_s: 0.5,
+        ..arm.clone()
+    };
+    eval::TuneRow {
         method: "fin_dwh".into(),
         seed: 7,
         lead_s: 0.05,
-        curve: vec![
+        lead_curve: vec![
             [0.0, 0.0231],
             [0.025, 0.0207],
             [0.05, 0.0195],
             [0.075, 0.0199],
         ],
+        goal_blend: later.clone(),
+        blend_curve: vec![
+            eval::BlendPoint {
+                rule: arm,
+                pos: 0.0195,
+                extra_s: 0.104,
+            },
+            eval::BlendPoint {
+                rule: later,
+                pos: 0.0196,
+                extra_s: 0.057,
+            },
+        ],
     }
 }
 
 #[test]
-fn the_lead_table_shows_each_models_lead_and_its_error_at_zero_and_kept() {
+fn the_tuning_table_shows_each_models_lead_and_blend_with_what_they_bought() {
     let dir = tempfile::tempdir().unwrap();
     let mut r = synthetic();
     let md = |r: &Results| {
@@ -781,22 +812,27 @@ fn the_lead_table_shows_each_models_lead_and_its_error_at_zero_and_kept() {
         std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap()
     };
     assert!(
-        !md(&r).contains("Correction lead"),
-        "no section without leads"
+        !md(&r).contains("Deployment tuning"),
+        "no section without tuning"
     );
-    r.leads = Some(vec![lead_row()]);
+    r.tuning = Some(vec![tune_row()]);
     let text = md(&r);
-    assert!(text.contains("### Correction lead"), "{text}");
     assert!(
-        text.contains("| fin_dwh | 7 | 50.0 | 0.0231 | 0.0195 |"),
+        text.contains("### Deployment tuning: correction lead and goal blend"),
         "{text}"
     );
-    // results.json keeps the rows; files written before the leads load without them.
+    assert!(
+        text.contains(
+            "| fin_dwh | 7 | 50.0 | 0.0231 | 0.0195 | 0.8 × (D − 0.5 s), 0.1–1.5 s | 0.104 | 0.057 |"
+        ),
+        "{text}"
+    );
+    // results.json keeps the rows; files written before the tuning load without them.
     let json = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
     let back: Results = serde_json::from_str(&json).unwrap();
-    assert_eq!(back.leads, r.leads);
+    assert_eq!(back.tuning, r.tuning);
     let mut old: serde_json::Value = serde_json::from_str(&json).unwrap();
-    old.as_object_mut().unwrap().remove("leads");
+    old.as_object_mut().unwrap().remove("tuning");
     let old: Results = serde_json::from_value(old).unwrap();
-    assert!(old.leads.is_none());
+    assert!(old.tuning.is_none());
 }

@@ -23,6 +23,11 @@
 //! 0.070 s at k = 1, the tracking the same; BENCHMARKS.md). On Sawyer, whose plant lags more, a
 //! fixed 0.25 s is better.
 //!
+//! The arm's rule is where a model starts: each model file carries its own copy, and tuning
+//! on the plant (`eval::tune_and_save`, run by `foresight tune` and `reproduce`) keeps another
+//! rule for a model that settles sooner with it; the models that see five future points
+//! settle in about half the time with a blend that starts later (BENCHMARKS.md, session 18).
+//!
 //! [`min_s`]: GoalBlend::min_s
 //! [`max_s`]: GoalBlend::max_s
 
@@ -66,6 +71,21 @@ impl Default for GoalBlend {
             min_s: 0.1,
             max_s: 1.5,
         }
+    }
+}
+
+impl std::fmt::Display for GoalBlend {
+    /// `0.6 × (D − 0.3 s), 0.1–1.5 s`, or `0.25 s` for a fixed length (D: the final
+    /// deceleration).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.decel_share == 0.0 || self.min_s == self.max_s {
+            return write!(f, "{} s", self.min_s);
+        }
+        write!(
+            f,
+            "{} × (D − {} s), {}–{} s",
+            self.decel_share, self.decel_offset_s, self.min_s, self.max_s
+        )
     }
 }
 

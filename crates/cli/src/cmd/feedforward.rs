@@ -2,7 +2,7 @@
 //!
 //! The CSV format is `traj::csv` (both directions; the input's time base is kept). In the
 //! output, `_pos`/`_vel`/`_acc` are the commands θf, θ̇f, θ̈f. The learned correction is
-//! advanced by the model's lead (`deploy::advance_correction`, set by `foresight lead`), and
+//! advanced by the model's lead (`deploy::advance_correction`, set by `foresight tune`), and
 //! commands are smoothed
 //! (Savitzky–Golay, window 21, order 3: the paper's smoothing, with cubic end fits), blended
 //! onto the goal over the model's goal blend (the arm's, from its profile), given the

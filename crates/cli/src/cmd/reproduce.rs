@@ -8,7 +8,8 @@
 //! 3. train: every method (FIN first, FC, RNN, DWH, FIN-DWH with the FIN frozen) with each of
 //!    `--training-seeds` seeds, and the FIN-unfrozen ablation with the first, one model per core,
 //!    each single-threaded and deterministic;
-//! 4. evaluate: each inverse model's correction lead tuned on the last training motions, then
+//! 4. evaluate: each inverse model's correction lead and goal blend tuned on the last training
+//!    motions (`eval::tune_and_save`), then
 //!    every experiment on held-out motions (evaluation seed domain) and the report;
 //! 5. with `--extended`, the studies too long for the 10-minute budget: lookahead k = 1, 2, 5,
 //!    10 (DWH and FIN-DWH trained for each k > 1 with every training seed; k = 1 rows are the
@@ -199,9 +200,9 @@ pub fn run(args: &Args) -> Result<(), ReproduceError> {
         seed: args.seed,
         progress: &progress,
     };
-    let leads = trained.tune_leads(&setup, &data, &work)?;
+    let tuning = trained.tune(&setup, &data, &work)?;
     let (mut results, examples) = eval::run_all(&setup, &trained.per_seed(), &scale)?;
-    results.leads = Some(leads);
+    results.tuning = Some(tuning);
     bar.finish_with_message("evaluate: done");
 
     // Payload adaptation: the primary FIN-DWH fine-tuned on 1, 2, 5, 10 minutes of 1.1 kg logs

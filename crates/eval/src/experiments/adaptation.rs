@@ -154,7 +154,8 @@ fn limits(
 
 /// Runs `plan` from `base`, a FIN-DWH trained without payload, writing each fine-tuned model
 /// to `<work>/fin_dwh_adapt_<N>min.safetensors` (with its loss curve and checkpoint beside it),
-/// its correction lead tuned again on the payload logs' last motions, with the payload.
+/// its correction lead and goal blend tuned again on the payload logs' last motions, with the
+/// payload.
 pub fn adaptation(
     setup: &Setup,
     base: &ModelFile,
@@ -204,8 +205,7 @@ pub fn adaptation(
                 source: Box::new(source),
             })?;
         (setup.progress)(&tune, 1, 1);
-        let tuning = super::lead::tuning_motions(&data);
-        super::lead::tune_and_save(setup, &loaded, &mut tuned, &tuning, &label, &out)?;
+        super::tune::tune_and_save(setup, &loaded, &mut tuned, &data, &label, &out)?;
         let (epochs, best_epoch) = tuned
             .train
             .as_ref()

@@ -124,7 +124,7 @@ impl MixRow {
 
 /// For every mix: collect `minutes` of its training motions on the plant (`position_w_id`, no
 /// payload), train FIN and then FIN-DWH on them (models in `work/mix{i}_{fin,fin_dwh}
-/// .safetensors`), tune FIN-DWH's correction lead on the mix's last training motions, and run the kinds suite with that FIN-DWH. Rows in the order of the mixes.
+/// .safetensors`), tune FIN-DWH's correction lead and goal blend on the mix's last training motions, and run the kinds suite with that FIN-DWH. Rows in the order of the mixes.
 pub fn mix_study(setup: &Setup, study: &MixStudy, work: &Path) -> Result<Vec<MixRow>, EvalError> {
     let learn_err = |m: Learned| {
         move |source| EvalError::Learn {
@@ -156,10 +156,9 @@ pub fn mix_study(setup: &Setup, study: &MixStudy, work: &Path) -> Result<Vec<Mix
         };
         let fin = train(Learned::Fin, None)?;
         let mut fin_dwh = train(Learned::FinDwh, Some(&fin))?;
-        let motions = super::lead::tuning_motions(&data);
         let key = Learned::FinDwh.key();
         let path = out(Learned::FinDwh);
-        super::lead::tune_and_save(setup, &plant, &mut fin_dwh, &motions, key, &path)?;
+        super::tune::tune_and_save(setup, &plant, &mut fin_dwh, &data, key, &path)?;
         let methods = Methods {
             fin_dwh: Some(&fin_dwh),
             ..Methods::default()

@@ -90,8 +90,8 @@ impl Job {
 }
 
 /// Trains `jobs` two at a time with training seed `seed` (`primary`: the first), gathered in
-/// job order, and tunes each inverse model's correction lead on the plant of `setup` with the
-/// last training motions of `data` ([`super::lead`]).
+/// job order, and tunes each inverse model's correction lead and goal blend on the plant of
+/// `setup` with the last training motions of `data` ([`super::tune`]).
 fn train_jobs(
     setup: &Setup,
     jobs: &[Job],
@@ -134,11 +134,10 @@ fn train_jobs(
         done.extend(trained);
     }
     let sim = simulator(setup, 0.0)?;
-    let motions = super::lead::tuning_motions(data);
     for (job, model) in jobs.iter().zip(&mut done) {
         if job.method != Learned::Fin {
             let out = job.out(dir, seed, primary);
-            super::lead::tune_and_save(setup, &sim, model, &motions, &job.key(), &out)?;
+            super::tune::tune_and_save(setup, &sim, model, data, &job.key(), &out)?;
         }
     }
     Ok(done)

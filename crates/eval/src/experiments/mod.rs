@@ -13,7 +13,6 @@ pub mod examples;
 mod execute;
 pub mod ilc;
 mod kinds;
-pub mod lead;
 pub mod lookahead;
 mod main_table;
 mod path;
@@ -21,11 +20,11 @@ mod payload;
 pub mod pregrasp;
 mod setup;
 mod speed;
+pub mod tune;
 
 pub use adaptation::{adaptation, AdaptationPlan};
 pub use examples::examples;
 pub use kinds::{kinds_suite, mix_study, MixRow, MixStudy};
-pub use lead::{tune_and_save, tune_lead, tuning_motions, LeadPlan, TUNING_MOTIONS};
 pub use lookahead::{lookahead_study, LookaheadEpoch};
 pub use main_table::main_table;
 pub(crate) use main_table::simulator;
@@ -33,6 +32,10 @@ pub use payload::payload_table;
 pub use pregrasp::{pregrasp, PregraspGeometry};
 pub use setup::{Methods, Progress, Setup};
 pub use speed::speed_sweep;
+pub use tune::{
+    tune_and_save, tune_blend, tune_lead, tuning_motions, BlendPlan, LeadPlan, BLEND_MOTIONS,
+    BLEND_POS_TOLERANCE, LEAD_MOTIONS,
+};
 
 use crate::results::{Results, RunInfo};
 use crate::EvalError;
@@ -190,7 +193,7 @@ pub fn run_all(
         lookahead: None,
         mixes: None,
         adaptation: None,
-        leads: None,
+        tuning: None,
     };
     Ok((results, ex))
 }

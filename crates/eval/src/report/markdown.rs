@@ -401,7 +401,7 @@ pub(crate) fn render(r: &Results, has_examples: bool, has_pregrasp_trace: bool) 
     super::velocity::true_velocity_table(&mut out, r);
     runtime_table(&mut out, r);
     ablation_table(&mut out, r);
-    super::lead::lead_section(&mut out, r.leads.as_ref());
+    super::tune::tune_section(&mut out, r.tuning.as_ref());
     payload_table(&mut out, r);
     speed_table(&mut out, r);
     super::lookahead::lookahead_section(&mut out, r);

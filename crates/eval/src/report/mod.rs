@@ -7,11 +7,11 @@ mod figures;
 mod format;
 mod gap;
 mod kinds;
-mod lead;
 mod lookahead;
 mod markdown;
 mod mixes;
 mod plot;
+mod tune;
 mod velocity;
 
 use crate::experiments::examples::ExampleData;

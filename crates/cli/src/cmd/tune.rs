@@ -1,12 +1,15 @@
-//! `foresight lead`: set a model's correction lead (`deploy::advance_correction`), the time
-//! by which feed-forward sends the learned correction early.
+//! `foresight tune`: set a model's deployment settings, its correction lead
+//! (`deploy::advance_correction`, the time by which feed-forward sends the learned correction
+//! early) and its goal blend (`record::GoalBlend`, how the commands end).
 //!
-//! With `--data`, the lead is tuned on a simulated arm (`--profile`, with `--payload` kg at the
-//! gripper): each candidate, 0 to 2
-//! samples in quarter samples, runs on the last 30 training motions of the dataset, and the one
-//! with the lowest mean joint position error is kept (`eval::tune_lead`). With `--set`, the
-//! lead is given in seconds, for an engineer who has tried leads on the real arm. The model is
-//! rewritten atomically, in place unless `--out` names another file.
+//! With `--data`, both are tuned on a simulated arm (`--profile`, with `--payload` kg at the
+//! gripper) with the last training motions of the dataset (`eval::tune_and_save`): first the
+//! lead (0 to 2 samples in quarter samples, the lowest mean joint position error kept), then,
+//! with it, the goal blend (the arm's rule and the candidates of `eval::BlendPlan`, the one
+//! settling soonest within 1 % of the arm rule's position error kept). With `--set`, the lead
+//! is given in seconds, for an engineer who has tried leads on the real arm, and the blend is
+//! left as it is. The model is rewritten atomically, in place unless `--out` names another
+//! file.
 
 use crate::progress::Bars;
 use deploy::{DeployError, ModelFile};
@@ -41,7 +44,7 @@ pub struct Args {
 }
 
 #[derive(Debug, thiserror::Error)]
-pub enum LeadCmdError {
+pub enum TuneCmdError {
     #[error(transparent)]
     Deploy(#[from] DeployError),
     #[error(transparent)]
@@ -56,18 +59,18 @@ pub enum LeadCmdError {
     Forward { path: PathBuf, arch: deploy::Arch },
 }
 
-pub fn run(args: &Args) -> Result<(), LeadCmdError> {
+pub fn run(args: &Args) -> Result<(), TuneCmdError> {
     let mut model = ModelFile::load(&args.model)?;
     if !model.arch.is_inverse() {
-        return Err(LeadCmdError::Forward {
+        return Err(TuneCmdError::Forward {
             path: args.model.clone(),
             arch: model.arch,
         });
     }
     let out = args.out.clone().unwrap_or_else(|| args.model.clone());
-    let before = model.lead_s;
+    let before = (model.lead_s, model.robot.goal_blend.clone());
     if let Some(value) = args.set {
-        deploy::check_lead(value).map_err(|why| LeadCmdError::BadLead { value, why })?;
+        deploy::check_lead(value).map_err(|why| TuneCmdError::BadLead { value, why })?;
         model.lead_s = value;
         model.save(&out)?;
     } else if let Some(data) = &args.data {
@@ -75,7 +78,7 @@ pub fn run(args: &Args) -> Result<(), LeadCmdError> {
         let sim = sim::Simulator::new(&profile, args.payload)?;
         let data = record::Dataset::load(data)?;
         let bars = Bars::new();
-        let bar = bars.counter("lead", 0);
+        let bar = bars.counter("tune", 0);
         let progress = |stage: &str, done: usize, total: usize| {
             bar.set_progress(done, total);
             bar.set_message(stage.to_string());
@@ -85,25 +88,43 @@ pub fn run(args: &Args) -> Result<(), LeadCmdError> {
             seed: args.seed,
             progress: &progress,
         };
-        let motions = eval::tuning_motions(&data);
         let key = model.arch.to_string();
-        let row = eval::tune_and_save(&setup, &sim, &mut model, &motions, &key, &out)?;
-        bar.finish_with_message("lead: tuned");
+        let row = eval::tune_and_save(&setup, &sim, &mut model, &data, &key, &out)?;
+        bar.finish_with_message("tune: done");
         println!(
-            "profile `{}`, payload {} kg, {} training motions: mean joint position error per lead",
+            "profile `{}`, payload {} kg: mean joint position error per lead on the last {} training motions",
             profile.name,
             args.payload,
-            motions.len()
+            eval::LEAD_MOTIONS.min(data.records.len())
         );
-        for [lead, pos] in &row.curve {
+        for [lead, pos] in &row.lead_curve {
             let kept = if *lead == row.lead_s { "  (kept)" } else { "" };
             println!("  {:6.1} ms  {pos:.4} rad{kept}", lead * 1e3);
         }
+        println!(
+            "with that lead, per goal blend (D: the final deceleration; the first is the model's) on the last {}:",
+            eval::BLEND_MOTIONS.min(data.records.len())
+        );
+        for p in &row.blend_curve {
+            let kept = if p.rule == row.goal_blend {
+                "  (kept)"
+            } else {
+                ""
+            };
+            println!(
+                "  {:26}  {:.4} rad  {:.3} s extra{kept}",
+                p.rule.to_string(),
+                p.pos,
+                p.extra_s
+            );
+        }
     }
     println!(
-        "lead {:.1} ms (was {:.1} ms); wrote {}",
+        "lead {:.1} ms (was {:.1} ms), goal blend {} (was {}); wrote {}",
         model.lead_s * 1e3,
-        before * 1e3,
+        before.0 * 1e3,
+        model.robot.goal_blend,
+        before.1,
         out.display()
     );
     Ok(())
