@@ -32,7 +32,8 @@ pub use experiments::{
     adaptation, examples, kinds_suite, lookahead_study, main_table, mix_study, payload_table,
     pregrasp, run_all, speed_sweep, tune_and_save, tune_blend, tune_lead, tuning_motions,
     AdaptationPlan, BlendPlan, LeadPlan, LookaheadEpoch, Methods, MixRow, MixStudy,
-    PregraspGeometry, Progress, Scale, Setup, BLEND_MOTIONS, BLEND_POS_TOLERANCE, LEAD_MOTIONS,
+    PregraspGeometry, Progress, Scale, Setup, BLEND_MOTIONS, BLEND_POS_TOLERANCE, BLEND_SOONER_SE,
+    LEAD_MOTIONS,
 };
 pub use geometry::OrientedBox;
 pub use report::{write_report, REPORT_MD, RESULTS_JSON};

@@ -498,16 +498,29 @@ fn ramp_fc(joints: Vec<String>, dt: f64) -> deploy::ModelFile {
     model
 }
 
+/// Baxter, three main motions, its plant without payload, and [`ramp_fc`] for its joints.
+fn tuning_fixture() -> (
+    Profile,
+    Vec<traj::Sample>,
+    sim::Simulator,
+    deploy::ModelFile,
+) {
+    let profile = Profile::baxter();
+    let motions = eval::calibrate::eval_motions(&profile, 3, 1.0, SEED).unwrap();
+    let sim = sim::Simulator::new(&profile, 0.0).unwrap();
+    let model = ramp_fc(motions[0].traj.joints.clone(), motions[0].traj.dt);
+    (profile, motions, sim, model)
+}
+
 /// Independent path for a tuning point: `model`'s feed-forward executed on `motions` with the
-/// tuning noise seeds; the mean joint position error (rad) and extra time (s).
-fn tuning_means(
+/// tuning noise seeds; per motion, the joint position error (rad) and extra time (s).
+fn tuning_runs(
     sim: &sim::Simulator,
     model: &deploy::ModelFile,
     motions: &[traj::Sample],
-) -> [f64; 2] {
+) -> Vec<[f64; 2]> {
     let net = deploy::Net::new(model).unwrap();
-    let mut sum = [0.0; 2];
-    for (i, mo) in motions.iter().enumerate() {
+    let run = |(i, mo): (usize, &traj::Sample)| {
         let (cmd, _) = deploy::feedforward(&net, &mo.traj, sim.arm().limits()).unwrap();
         let seed = sim::job_seed(SEED, eval::experiments::tune::TUNING_FIRST + i);
         let rec = sim
@@ -521,20 +534,24 @@ fn tuning_means(
             )
             .unwrap()
             .recording;
-        sum[0] += eval::metrics::pos_error(&mo.traj, &rec.achieved).unwrap();
-        sum[1] += rec.extra_s;
-    }
-    sum.map(|v| v / motions.len() as f64)
+        [
+            eval::metrics::pos_error(&mo.traj, &rec.achieved).unwrap(),
+            rec.extra_s,
+        ]
+    };
+    motions.iter().enumerate().map(run).collect()
+}
+
+/// Column `k`'s mean of per-motion runs.
+fn col_mean(runs: &[[f64; 2]], k: usize) -> f64 {
+    runs.iter().map(|r| r[k]).sum::<f64>() / runs.len() as f64
 }
 
 #[test]
 fn lead_tuning_keeps_the_lowest_error_of_its_curve_and_each_point_is_that_lead_executed() {
-    let profile = Profile::baxter();
+    let (profile, motions, sim, model) = tuning_fixture();
     let setup = common::setup(&profile, SEED);
-    let motions = eval::calibrate::eval_motions(&profile, 3, 1.0, SEED).unwrap();
-    let sim = sim::Simulator::new(&profile, 0.0).unwrap();
-    let (joints, dt) = (motions[0].traj.joints.clone(), motions[0].traj.dt);
-    let model = ramp_fc(joints.clone(), dt);
+    let (joints, dt) = (model.joints.clone(), model.dt);
     let plan = eval::LeadPlan {
         candidates: vec![0.0, 1.0, 2.0],
     };
@@ -549,7 +566,7 @@ fn lead_tuning_keeps_the_lowest_error_of_its_curve_and_each_point_is_that_lead_e
             lead_s: *lead,
             ..model.clone()
         };
-        let [mean, _] = tuning_means(&sim, &m, &motions);
+        let mean = col_mean(&tuning_runs(&sim, &m, &motions), 0);
         assert!((mean - pos).abs() < 1e-12, "lead {lead}: {mean} vs {pos}");
         spread = (spread.0.min(mean), spread.1.max(mean));
     }
@@ -563,12 +580,9 @@ fn lead_tuning_keeps_the_lowest_error_of_its_curve_and_each_point_is_that_lead_e
 
 #[test]
 fn blend_tuning_starts_from_the_models_rule_and_keeps_the_soonest_settle_within_the_tolerance() {
-    let profile = Profile::baxter();
+    let (profile, motions, sim, model) = tuning_fixture();
     let setup = common::setup(&profile, SEED);
-    let motions = eval::calibrate::eval_motions(&profile, 3, 1.0, SEED).unwrap();
-    let sim = sim::Simulator::new(&profile, 0.0).unwrap();
-    let (joints, dt) = (motions[0].traj.joints.clone(), motions[0].traj.dt);
-    let model = ramp_fc(joints.clone(), dt);
+    let (joints, dt) = (model.joints.clone(), model.dt);
     let own = model.robot.goal_blend.clone();
     let plan = eval::BlendPlan {
         candidates: vec![
@@ -589,10 +603,16 @@ fn blend_tuning_starts_from_the_models_rule_and_keeps_the_soonest_settle_within_
         "the model's own rule first, and not twice"
     );
     // Independent path: each point is its rule's commands executed with the tuning seeds.
-    for p in &curve {
-        let mut m = model.clone();
-        m.robot.goal_blend = p.rule.clone();
-        let [pos, extra] = tuning_means(&sim, &m, &motions);
+    let runs: Vec<_> = curve
+        .iter()
+        .map(|p| {
+            let mut m = model.clone();
+            m.robot.goal_blend = p.rule.clone();
+            tuning_runs(&sim, &m, &motions)
+        })
+        .collect();
+    for (p, r) in curve.iter().zip(&runs) {
+        let (pos, extra) = (col_mean(r, 0), col_mean(r, 1));
         assert!(
             (pos - p.pos).abs() < 1e-12,
             "{}: {pos} vs {}",
@@ -610,18 +630,26 @@ fn blend_tuning_starts_from_the_models_rule_and_keeps_the_soonest_settle_within_
         curve.iter().any(|p| p.pos != curve[0].pos),
         "the blend matters: {curve:?}"
     );
-    // The rule, recomputed: the first of the lowest extra times among the points within 1 %
-    // of the own rule's position error.
-    let within: Vec<_> = curve
-        .iter()
-        .filter(|p| p.pos <= curve[0].pos * 1.01)
-        .collect();
-    let soonest = within
-        .iter()
-        .map(|p| p.extra_s)
-        .fold(f64::INFINITY, f64::min);
-    let expect = within.iter().find(|p| p.extra_s == soonest).unwrap();
-    assert_eq!(kept, expect.rule);
+    // The rule, recomputed: among the points within 1 % of the own rule's position error
+    // whose paired extra-time difference to it is below zero by more than two standard
+    // errors, the first of the lowest mean extra times; else the own rule.
+    let significant = |r: &[[f64; 2]]| {
+        let d: Vec<f64> = r.iter().zip(&runs[0]).map(|(c, o)| c[1] - o[1]).collect();
+        let n = d.len() as f64;
+        let m = d.iter().sum::<f64>() / n;
+        let sd = (d.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        m + 2.0 * sd / n.sqrt() < 0.0
+    };
+    let expect = (1..curve.len())
+        .filter(|&i| curve[i].pos <= curve[0].pos * 1.01 && significant(&runs[i]))
+        .fold(0, |b, i| {
+            if curve[i].extra_s < curve[b].extra_s {
+                i
+            } else {
+                b
+            }
+        });
+    assert_eq!(kept, curve[expect].rule);
     // Where the blend changes nothing (no correction), the model's own rule is kept.
     let flat = identity_fc(joints, dt);
     let (kept, curve) = eval::tune_blend(&setup, &sim, &flat, &motions, &plan, "fc").unwrap();

@@ -5,8 +5,9 @@
 //! With `--data`, both are tuned on a simulated arm (`--profile`, with `--payload` kg at the
 //! gripper) with the last training motions of the dataset (`eval::tune_and_save`): first the
 //! lead (0 to 2 samples in quarter samples, the lowest mean joint position error kept), then,
-//! with it, the goal blend (the arm's rule and the candidates of `eval::BlendPlan`, the one
-//! settling soonest within 1 % of the arm rule's position error kept). With `--set`, the lead
+//! with it, the goal blend (the arm's rule and the candidates of `eval::BlendPlan`; a candidate
+//! replaces the arm's rule only if it tracks within 1 % of it and settles significantly sooner
+//! on the same motions, `eval::tune_blend`). With `--set`, the lead
 //! is given in seconds, for an engineer who has tried leads on the real arm, and the blend is
 //! left as it is. The model is rewritten atomically, in place unless `--out` names another
 //! file.

@@ -34,7 +34,7 @@ pub use setup::{Methods, Progress, Setup};
 pub use speed::speed_sweep;
 pub use tune::{
     tune_and_save, tune_blend, tune_lead, tuning_motions, BlendPlan, LeadPlan, BLEND_MOTIONS,
-    BLEND_POS_TOLERANCE, LEAD_MOTIONS,
+    BLEND_POS_TOLERANCE, BLEND_SOONER_SE, LEAD_MOTIONS,
 };
 
 use crate::results::{Results, RunInfo};

@@ -12,14 +12,18 @@
 //!    [`LEAD_MOTIONS`] training motions; the lowest mean joint position error is kept (the
 //!    smaller lead on a tie).
 //! 2. **Goal blend**, with that lead: the model's own rule (its arm's, from the training data)
-//!    and each candidate of a [`BlendPlan`] run on the last [`BLEND_MOTIONS`]; of those whose
-//!    mean joint position error is within [`BLEND_POS_TOLERANCE`] of the own rule's, the one
-//!    with the lowest mean extra time to settle is kept (the earlier on a tie, so the own rule
-//!    wins ties). The blend's best length depends on the model: the lookahead models, which
-//!    brake earlier by themselves, settle in half the time with a blend that starts later.
-//!    The extra time is a mean over motions dominated by the few that settle late, so it
-//!    needs more motions than the lead's position error: on 30 the choice did not carry over
-//!    to held-out motions, on 100 it did (BENCHMARKS.md).
+//!    and each candidate of a [`BlendPlan`] run on the last [`BLEND_MOTIONS`]. A candidate may
+//!    replace the own rule only if its mean joint position error is within
+//!    [`BLEND_POS_TOLERANCE`] of the own rule's and it settles sooner *on the same motions*
+//!    by more than [`BLEND_SOONER_SE`] standard errors of the paired mean difference of the
+//!    extra times; of those, the lowest mean extra time is kept (the earlier on a tie), and
+//!    the own rule when there is none. The blend's best length depends on the model: the
+//!    lookahead models, which brake earlier by themselves, settle in half the time with a
+//!    blend that starts later. The extra time is a mean over motions dominated by the few
+//!    that settle late, so it needs more motions than the lead's position error (on 30 the
+//!    choice did not carry over to held-out motions, on 100 it did) and a test that the gain
+//!    is not noise: without it, two k = 1 models swapped their rule for one that was 2–7 %
+//!    sooner on the tuning motions and settled later on the evaluation ones (BENCHMARKS.md).
 
 use super::execute::{evaluate, Control};
 use super::setup::Setup;
@@ -43,6 +47,10 @@ pub const BLEND_MOTIONS: usize = 100;
 /// How much more mean joint position error than the own rule's (a share of it) a candidate
 /// blend may cost and still be kept for settling sooner.
 pub const BLEND_POS_TOLERANCE: f64 = 0.01;
+
+/// Standard errors by which a candidate blend's paired mean extra time must beat the own
+/// rule's to replace it.
+pub const BLEND_SOONER_SE: f64 = 2.0;
 
 /// The candidate leads to try.
 #[derive(Clone, Debug, PartialEq)]
@@ -112,15 +120,15 @@ fn check_plan(what: &'static str, motions: usize, candidates: usize) -> Result<(
     })
 }
 
-/// Mean joint position error (rad) and mean extra time to settle (s) of `trial`'s
+/// Per motion, the joint position error (rad) and extra time to settle (s) of `trial`'s
 /// feed-forward on `motions`, on the plant `sim` with the tuning noise streams.
-fn means(
+fn runs(
     setup: &Setup,
     sim: &Simulator,
     trial: &ModelFile,
     motions: &[Sample],
     (key, stage): (&str, &str),
-) -> Result<[f64; 2], EvalError> {
+) -> Result<Vec<[f64; 2]>, EvalError> {
     let run = evaluate(
         setup,
         sim,
@@ -130,11 +138,42 @@ fn means(
         TUNING_FIRST,
         false,
     )?;
-    let n = run.metrics.len() as f64;
-    Ok([
-        run.metrics.iter().map(|m| m[0]).sum::<f64>() / n,
-        run.metrics.iter().map(|m| m[3]).sum::<f64>() / n,
-    ])
+    Ok(run.metrics.iter().map(|m| [m[0], m[3]]).collect())
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (n, sum) = v.fold((0usize, 0.0), |(n, s), x| (n + 1, s + x));
+    sum / n as f64
+}
+
+/// Whether `candidate`'s extra times (s, per motion) beat `own`'s on the same motions by more
+/// than [`BLEND_SOONER_SE`] standard errors of the paired mean difference (with one motion,
+/// by any amount).
+fn sooner(candidate: &[[f64; 2]], own: &[[f64; 2]]) -> bool {
+    let d: Vec<f64> = candidate
+        .iter()
+        .zip(own)
+        .map(|(c, o)| c[1] - o[1])
+        .collect();
+    let n = d.len() as f64;
+    let m = mean(d.iter().copied());
+    if d.len() < 2 {
+        return m < 0.0;
+    }
+    let var = d.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0);
+    m + BLEND_SOONER_SE * (var / n).sqrt() < 0.0
+}
+
+/// The index of the rule to keep among per-rule, per-motion runs (the own rule at 0): the
+/// lowest mean extra time among the candidates within [`BLEND_POS_TOLERANCE`] on position
+/// that are [`sooner`], the earlier on a tie; 0 when none is.
+pub(crate) fn keep_blend(runs: &[Vec<[f64; 2]>]) -> usize {
+    let pos = |i: usize| mean(runs[i].iter().map(|r| r[0]));
+    let extra = |i: usize| mean(runs[i].iter().map(|r| r[1]));
+    let bound = pos(0) * (1.0 + BLEND_POS_TOLERANCE);
+    (1..runs.len())
+        .filter(|&i| pos(i) <= bound && sooner(&runs[i], &runs[0]))
+        .fold(0, |b, i| if extra(i) < extra(b) { i } else { b })
 }
 
 /// Runs every candidate lead of `plan` for `model` on `motions` on the plant `sim`: the lead
@@ -160,8 +199,8 @@ pub fn tune_lead(
             value: format!("{c} samples of {} s for {key}: {e}", model.dt),
         })?;
         let stage = format!("lead: {key}, {c} samples");
-        let [pos, _] = means(setup, sim, &trial, motions, (key, &stage))?;
-        curve.push([trial.lead_s, pos]);
+        let run = runs(setup, sim, &trial, motions, (key, &stage))?;
+        curve.push([trial.lead_s, mean(run.iter().map(|r| r[0]))]);
     }
     let best = curve
         .iter()
@@ -182,7 +221,7 @@ pub fn tune_blend(
     check_plan("goal-blend tuning", motions.len(), plan.candidates.len())?;
     let own = &model.robot.goal_blend;
     let rules = std::iter::once(own).chain(plan.candidates.iter().filter(|c| *c != own));
-    let mut curve = Vec::with_capacity(plan.candidates.len() + 1);
+    let (mut curve, mut all) = (Vec::new(), Vec::new());
     for (i, rule) in rules.enumerate() {
         rule.check().map_err(|e| EvalError::InvalidOption {
             what: "goal-blend candidate",
@@ -191,19 +230,15 @@ pub fn tune_blend(
         let mut trial = model.clone();
         trial.robot.goal_blend = rule.clone();
         let stage = format!("goal blend: {key}, rule {i}");
-        let [pos, extra_s] = means(setup, sim, &trial, motions, (key, &stage))?;
+        let run = runs(setup, sim, &trial, motions, (key, &stage))?;
         curve.push(BlendPoint {
             rule: rule.clone(),
-            pos,
-            extra_s,
+            pos: mean(run.iter().map(|r| r[0])),
+            extra_s: mean(run.iter().map(|r| r[1])),
         });
+        all.push(run);
     }
-    let bound = curve[0].pos * (1.0 + BLEND_POS_TOLERANCE);
-    let kept = curve
-        .iter()
-        .filter(|p| p.pos <= bound)
-        .fold(&curve[0], |b, p| if p.extra_s < b.extra_s { p } else { b });
-    Ok((kept.rule.clone(), curve))
+    Ok((curve[keep_blend(&all)].rule.clone(), curve))
 }
 
 /// Tunes `model`'s lead ([`tune_lead`], default plan, the last [`LEAD_MOTIONS`] of `data`),
@@ -237,4 +272,40 @@ pub fn tune_and_save(
         goal_blend,
         blend_curve,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::keep_blend;
+
+    /// Per-motion [position, extra] runs with one position error and these extra times.
+    fn rule(pos: f64, extra: &[f64]) -> Vec<[f64; 2]> {
+        extra.iter().map(|&e| [pos, e]).collect()
+    }
+
+    #[test]
+    fn a_blend_is_kept_only_when_it_settles_sooner_beyond_noise_and_tracks_as_well() {
+        let own = rule(0.010, &[0.2, 0.4, 0.1, 0.3]);
+        // 0.05 s sooner on every motion: a paired difference with no spread.
+        let steady = rule(0.010, &[0.15, 0.35, 0.05, 0.25]);
+        // Sooner on the mean (by 0.025 s) but by luck: paired differences −0.2, +0.1, −0.1,
+        // +0.1 (standard error 0.075 s).
+        let lucky = rule(0.010, &[0.0, 0.5, 0.0, 0.4]);
+        assert_eq!(keep_blend(&[own.clone(), lucky.clone()]), 0);
+        assert_eq!(keep_blend(&[own.clone(), lucky, steady.clone()]), 2);
+        // Sooner still (0.1 s everywhere), but 2 % worse on position: not allowed.
+        let worse = rule(0.0102, &[0.1, 0.3, 0.0, 0.2]);
+        assert_eq!(keep_blend(&[own.clone(), worse, steady.clone()]), 2);
+        // Within 1 % on position, the soonest of the significant ones; the earlier on a tie.
+        let soonest = rule(0.01009, &[0.1, 0.3, 0.0, 0.2]);
+        assert_eq!(
+            keep_blend(&[own.clone(), steady.clone(), soonest.clone()]),
+            2
+        );
+        assert_eq!(keep_blend(&[own.clone(), steady.clone(), steady]), 1);
+        // One motion: any gain counts; none, and the own rule stays.
+        assert_eq!(keep_blend(&[rule(0.01, &[0.2]), rule(0.01, &[0.19])]), 1);
+        assert_eq!(keep_blend(&[rule(0.01, &[0.2]), rule(0.01, &[0.2])]), 0);
+        assert_eq!(keep_blend(&[own]), 0);
+    }
 }

@@ -24,11 +24,12 @@ pub(crate) fn tune_section(out: &mut String, rows: Option<&Vec<TuneRow>>) {
     );
     let _ = writeln!(
         out,
-        "Each model is tuned on the plant with the last training motions of its dataset (never an evaluation motion). First the lead by which feed-forward sends its correction (command − desired) earlier, as the inverse models place it late: 0 to 2 samples in quarter samples on the last {} motions, keeping the lowest mean joint position error. Then, with that lead, the goal blend (how long before the end the correction is blended away; D is the motion's final deceleration): the arm's rule and {} others on the last {} motions, keeping the one that settles soonest on the mean among those within {:.0} % of the arm rule's position error. The models of the lookahead and training-mix studies and the payload fine-tunes are tuned the same way (the fine-tunes with the payload). Errors and times are on the tuning motions.\n",
+        "Each model is tuned on the plant with the last training motions of its dataset (never an evaluation motion). First the lead by which feed-forward sends its correction (command − desired) earlier, as the inverse models place it late: 0 to 2 samples in quarter samples on the last {} motions, keeping the lowest mean joint position error. Then, with that lead, the goal blend (how long before the end the correction is blended away; D is the motion's final deceleration): the arm's rule and {} others on the last {} motions, keeping the one that settles soonest on the mean among those within {:.0} % of the arm rule's position error that settle sooner than it on the same motions by more than {} standard errors of the paired difference (else the arm's rule). The models of the lookahead and training-mix studies and the payload fine-tunes are tuned the same way (the fine-tunes with the payload). Errors and times are on the tuning motions.\n",
         crate::LEAD_MOTIONS,
         crate::BlendPlan::default().candidates.len(),
         crate::BLEND_MOTIONS,
-        crate::BLEND_POS_TOLERANCE * 100.0
+        crate::BLEND_POS_TOLERANCE * 100.0,
+        crate::BLEND_SOONER_SE
     );
     head(
         out,
