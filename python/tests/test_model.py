@@ -56,7 +56,7 @@ def test_feedforward_gives_the_commands_numbers_bit_for_bit(cli, model_path, tmp
 
 def test_a_models_lead_moves_its_correction_as_the_command_does(cli, model_path, tmp_path):
     led = tmp_path / "led.safetensors"
-    run(cli, "lead", "--model", model_path, "--set", "0.05", "--out", led)
+    run(cli, "tune", "--model", model_path, "--set", "0.05", "--out", led)
     pos, vel, acc = desired()
     m0, m1 = foresight.Model(model_path), foresight.Model(led)
     assert (m0.lead_s, m1.lead_s) == (0.0, 0.05)
