@@ -148,20 +148,15 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
 
 /// Whether `candidate`'s extra times (s, per motion) beat `own`'s on the same motions by more
 /// than [`BLEND_SOONER_SE`] standard errors of the paired mean difference (with one motion,
-/// by any amount).
+/// whose standard deviation [`crate::stat::sd`] gives as 0, by any amount).
 fn sooner(candidate: &[[f64; 2]], own: &[[f64; 2]]) -> bool {
     let d: Vec<f64> = candidate
         .iter()
         .zip(own)
         .map(|(c, o)| c[1] - o[1])
         .collect();
-    let n = d.len() as f64;
-    let m = mean(d.iter().copied());
-    if d.len() < 2 {
-        return m < 0.0;
-    }
-    let var = d.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0);
-    m + BLEND_SOONER_SE * (var / n).sqrt() < 0.0
+    let se = crate::stat::sd(&d) / (d.len() as f64).sqrt();
+    mean(d.iter().copied()) + BLEND_SOONER_SE * se < 0.0
 }
 
 /// The index of the rule to keep among per-rule, per-motion runs (the own rule at 0): the

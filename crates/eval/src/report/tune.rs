@@ -2,8 +2,7 @@
 //! main tables (`experiments::tune`), and what each bought on its tuning motions.
 
 use super::format::{head, POS_DP};
-use crate::results::TuneRow;
-use record::GoalBlend;
+use crate::results::{BlendPoint, TuneRow};
 use std::fmt::Write;
 
 /// The error at lead 0 and at the kept lead on the lead's tuning motions (rad).
@@ -48,13 +47,9 @@ pub(crate) fn tune_section(out: &mut String, rows: Option<&Vec<TuneRow>>) {
         let (zero, kept) = lead_ends(r).map_or(("–".into(), "–".into()), |(z, k)| {
             (format!("{z:.POS_DP$}"), format!("{k:.POS_DP$}"))
         });
-        let extra = |b: &GoalBlend| {
-            r.blend_curve
-                .iter()
-                .find(|p| p.rule == *b)
-                .map_or("–".into(), |p| format!("{:.3}", p.extra_s))
-        };
-        let own = r.blend_curve.first().map(|p| p.rule.clone());
+        let extra =
+            |p: Option<&BlendPoint>| p.map_or("–".into(), |p| format!("{:.3}", p.extra_s));
+        let kept_blend = r.blend_curve.iter().find(|p| p.rule == r.goal_blend);
         let _ = writeln!(
             out,
             "| {} | {} | {:.1} | {zero} | {kept} | {} | {} | {} |",
@@ -62,8 +57,8 @@ pub(crate) fn tune_section(out: &mut String, rows: Option<&Vec<TuneRow>>) {
             r.seed,
             r.lead_s * 1e3,
             r.goal_blend,
-            own.as_ref().map_or("–".into(), extra),
-            extra(&r.goal_blend)
+            extra(r.blend_curve.first()),
+            extra(kept_blend)
         );
     }
     let _ = writeln!(out);
