@@ -69,9 +69,11 @@ pub const SAVGOL_WINDOW: usize = 21;
 /// (BENCHMARKS.md).
 pub const SAVGOL_ORDER: usize = 3;
 
-/// Blend `cmd` onto `desired` over the last [`GoalBlend::samples`]: weight 0 before, rising as
-/// a smoothstep to 1 at the final sample, so the final command equals the desired final point.
-fn blend_goal(cmd: &mut Trajectory, desired: &Trajectory, rule: &GoalBlend) {
+/// Blends `cmd` onto `desired` over the last [`GoalBlend::samples`] (step 3 of
+/// [`feedforward`]): the correction (command − desired) is kept whole before, then by
+/// [`GoalBlend::kept`], falling as a smoothstep to 0 at the final sample, so the final command
+/// equals the desired final point.
+pub fn blend_goal(cmd: &mut Trajectory, desired: &Trajectory, rule: &GoalBlend) {
     let t_len = cmd.len();
     let k = rule.samples(desired).min(t_len);
     for t in t_len - k..t_len {

@@ -927,14 +927,21 @@ pub enum StepFault {
         /// Channel.
         col: usize,
     },
+    /// [`crate::Stepper::set_end`] was refused.
+    #[error("stream end refused: {why}")]
+    End {
+        /// Why.
+        why: &'static str,
+    },
 }
 
 impl From<StepFault> for DeployError {
     fn from(f: StepFault) -> DeployError {
         match f {
-            StepFault::Length { .. } | StepFault::Points { .. } | StepFault::Joints { .. } => {
-                DeployError::Data(f.to_string())
-            }
+            StepFault::Length { .. }
+            | StepFault::Points { .. }
+            | StepFault::Joints { .. }
+            | StepFault::End { .. } => DeployError::Data(f.to_string()),
             StepFault::NonFinite { output, row, col } => DeployError::NonFinite {
                 what: if output {
                     "model output"

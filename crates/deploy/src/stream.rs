@@ -1,35 +1,50 @@
 //! Streaming feed-forward for a control loop: one window of the desired trajectory in, one
 //! command out, every tick (20 Hz for the paper's models).
 //!
-//! A [`Stepper`] owns a [`Net`], its [`Workspace`] and the joint limits, so a controller thread
-//! holds everything it needs. Each [`Stepper::step`] takes the window at t (the desired points t
-//! to t + k, k = [`Stepper::lookahead`], laid out as in [`crate::window`]; [`fill_window`] builds
-//! it) and writes the command for t + 1, `[θ (rad) ×N, θ̇ (rad/s) ×N]`, clamped into the joint limits by the rule
+//! A [`Stepper`] owns a [`Net`], its [`Workspace`], a few samples of history and the joint
+//! limits, so a controller thread holds everything it needs. Each [`Stepper::step`] takes the
+//! window at t: the desired points t to t + k + D ([`Stepper::points`] of them: the model's
+//! lookahead k, [`Stepper::lookahead`], and the stream's delay D, [`Stepper::delay`]), laid out
+//! as in [`crate::window`] ([`fill_window`] builds it), and writes the command for t + 1,
+//! `[θ (rad) ×N, θ̇ (rad/s) ×N, θ̈ (rad/s²) ×N]`, clamped into the joint limits by the rule
 //! [`crate::feedforward()`] applies ([`clamp_command`]). A step allocates nothing, takes no lock
 //! and does not panic, whatever its input: its error is a plain [`StepFault`].
 //!
-//! What streaming does not do, compared with [`crate::feedforward()`]: there is no
-//! Savitzky–Golay smoothing, since that filter is zero-phase and needs samples after t, which a
-//! stream does not have yet; and there is no goal blend, since a stream does not know where the
-//! trajectory ends; and a step gives no acceleration, since the one matching the velocity
-//! command ([`crate::match_acceleration`]) differences the correction across t + 1, and the
-//! stream's controller keeps the desired θ̈d; nor is the correction advanced by the model's
-//! lead ([`crate::advance_correction`]), which would need the model's output for later points.
-//! So streamed commands are `commands_raw`'s, clamped (bit for bit, tested).
-//! At a trajectory's start, call [`Stepper::reset`] and send the desired first point itself;
-//! after its last point, hold the desired goal, whose integral action the inner controller needs
-//! to settle exactly there (see [`crate::feedforward`]).
+//! **What a step computes: the batch commands without the smoothing.** The stream does what
+//! [`crate::feedforward()`] does to the model's raw commands, in the same order and with the
+//! same arithmetic, except the Savitzky–Golay filter (zero-phase, so it needs samples after t;
+//! and measured on 100 held-out Baxter motions it no longer adds anything once the lead and the
+//! matching acceleration are there: BENCHMARKS.md):
+//! 1. the correction is advanced by the model file's lead ([`crate::advance_correction`]): the
+//!    command for t + 1 needs the model's output for t + 1 + ⌈lead⌉, so the stream runs
+//!    D = ⌈lead / dt⌉ + 1 samples behind the newest point it is given (the one extra sample is
+//!    for the next item);
+//! 2. the acceleration matches the velocity command ([`crate::match_acceleration`]: central
+//!    differences, so it needs the command for t + 2);
+//! 3. once told where the trajectory ends ([`Stepper::set_end`]: its length and the duration of
+//!    its final deceleration), the correction is blended onto the goal by the model file's
+//!    [`GoalBlend`] and the lead stops at the final point, exactly as in batch. Without it the
+//!    stream cannot know where to blend: after the last point, hold the desired goal.
 //!
-//! **Lookahead.** A model with lookahead k needs the desired points up to t + k before it can
-//! emit the command for t + 1: the planner must run k points ahead of the stream (the paper's
-//! models, k = 1, need only the next point). Past the trajectory's end, pass the final point
-//! again for every point beyond it, as [`crate::window`] and training do; the commands are then
-//! those of [`crate::commands_raw`] (tested).
+//! So with the end set, streamed commands are those of feed-forward without its filter, bit for
+//! bit (tested); the first command of a trajectory is the desired first point itself, which the
+//! caller sends. Measured on 100 held-out Baxter motions (three FIN-DWH models, k = 1), the
+//! stream tracks as the batch path does: joint position 0.0158 rad against 0.0159, extra time
+//! 0.06 s against 0.08; the raw model outputs that streaming sent before gave 0.0214 rad and
+//! 0.51 s (BENCHMARKS.md).
+//!
+//! **The points to pass.** At a trajectory's start, call [`Stepper::reset`] (and
+//! [`Stepper::set_end`] when the end is known), send the desired first point, and from then on
+//! pass, for the command at t + 1, the desired points t to t + k + D: the planner runs
+//! k + D points ahead of the stream (the paper's models, k = 1, with a lead of one or two
+//! samples: 3 or 4 points). Past the trajectory's end, pass the final point again for every
+//! point beyond it, as [`crate::window`] and training do.
 
 use crate::error::DeployError;
 use crate::feedforward::ClampReport;
 use crate::model_file::ModelFile;
 use crate::net::{Net, StepFault, Workspace};
+use record::GoalBlend;
 use robot::JointLimit;
 
 /// One desired sample of N joints: positions (rad), velocities (rad/s), accelerations (rad/s²).
@@ -111,13 +126,24 @@ pub struct Clamped {
     /// Joints whose velocity was clamped into ±velocity, or zeroed because it pointed out of a
     /// bound the position sits on.
     pub vel: usize,
+    /// Joints whose acceleration was clamped into ±acceleration (where a limit has one).
+    pub acc: usize,
 }
 
 impl Clamped {
-    /// Positions and velocities clamped together.
+    /// Positions, velocities and accelerations clamped together.
     pub fn total(&self) -> usize {
-        self.pos + self.vel
+        self.pos + self.vel + self.acc
     }
+}
+
+/// Where a streamed trajectory ends ([`Stepper::set_end`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct End {
+    /// Points of the trajectory, T.
+    t_len: usize,
+    /// Samples of the goal blend ([`GoalBlend::samples_for`]).
+    blend: usize,
 }
 
 /// A model streaming commands, one window per tick (module docs).
@@ -126,11 +152,30 @@ pub struct Stepper {
     net: Net,
     ws: Workspace,
     limits: Vec<JointLimit>,
+    /// The model file's lead in samples (`lead_s / dt`).
+    lead: f64,
+    /// D: ⌈lead⌉ + 1 (module docs).
+    delay: usize,
+    /// Per point u, in a ring of D + 2 slots: the model's raw command `[θ, θ̇]` for u and its
+    /// correction (raw − desired), 4N values a slot.
+    ring: Vec<f64>,
+    /// The processed command `[θ, θ̇]` (lead and blend, before the clamp) for the next point
+    /// to send, s, and for s + 1: 2N values each.
+    cur: Vec<f64>,
+    ahead: Vec<f64>,
+    /// Velocity correction of the command for s − 1 (N values; 0 before the first command).
+    prev: Vec<f64>,
+    /// Ticks since the last reset.
+    tick: usize,
+    end: Option<End>,
+    /// One model output, 2N values.
+    out: Vec<f64>,
     /// The window [`Stepper::step_samples`] fills.
     window: Vec<f64>,
     /// Per joint, clamps since the last reset.
     pos_clamped: Vec<usize>,
     vel_clamped: Vec<usize>,
+    acc_clamped: Vec<usize>,
 }
 
 impl Stepper {
@@ -147,13 +192,25 @@ impl Stepper {
                 limits.len()
             )));
         }
+        let lead = net.lead_s() / net.dt();
+        let delay = lead.ceil() as usize + 1;
         Ok(Stepper {
             ws: net.workspace(),
-            window: vec![0.0; net.window_len()],
+            window: vec![0.0; 3 * n * (net.lookahead() + delay + 1)],
+            ring: vec![0.0; 4 * n * (delay + 2)],
+            cur: vec![0.0; 2 * n],
+            ahead: vec![0.0; 2 * n],
+            prev: vec![0.0; n],
+            out: vec![0.0; 2 * n],
+            tick: 0,
+            end: None,
+            lead,
+            delay,
             net,
             limits,
             pos_clamped: vec![0; n],
             vel_clamped: vec![0; n],
+            acc_clamped: vec![0; n],
         })
     }
 
@@ -172,58 +229,267 @@ impl Stepper {
         &self.limits
     }
 
-    /// Values in one window, 3N(k + 1) (6N for k = 1).
+    /// Values in one window, 3N · [`Stepper::points`].
     pub fn window_len(&self) -> usize {
-        self.window.len()
+        3 * self.limits.len() * self.points()
     }
 
-    /// Future points k each window holds after t: [`Stepper::step_samples`] takes k + 1
-    /// desired points, and the command for t + 1 needs the desired point t + k (module docs).
+    /// Desired points one window holds: t to t + k + D, k + D + 1 of them (module docs).
+    pub fn points(&self) -> usize {
+        self.net.lookahead() + self.delay + 1
+    }
+
+    /// The model's lookahead k: future points each of its own windows holds after t.
     pub fn lookahead(&self) -> usize {
         self.net.lookahead()
     }
 
-    /// Values in one command (2N).
-    pub fn command_len(&self) -> usize {
-        2 * self.limits.len()
+    /// Samples D the stream runs behind the newest point it is given, for the lead and the
+    /// matching acceleration: ⌈lead_s / dt⌉ + 1 (module docs).
+    pub fn delay(&self) -> usize {
+        self.delay
     }
 
-    /// Back to rest for a new trajectory: zero filter and hidden state, zero clamp counts.
+    /// Values in one command (3N: positions, velocities, accelerations).
+    pub fn command_len(&self) -> usize {
+        3 * self.limits.len()
+    }
+
+    /// Back to rest for a new trajectory: zero filter and hidden state, no end, zero clamp
+    /// counts.
     pub fn reset(&mut self) {
         self.net.reset(&mut self.ws);
+        self.tick = 0;
+        self.end = None;
+        self.prev.fill(0.0);
         self.pos_clamped.fill(0);
         self.vel_clamped.fill(0);
+        self.acc_clamped.fill(0);
     }
 
-    /// One tick: the window at t ([`Stepper::window_len`] values) → the command for t + 1 in `cmd` (2N values:
-    /// positions (rad), then velocities (rad/s)), clamped into the limits. On a fault nothing
-    /// is written to `cmd` that should be sent, and a non-finite window leaves the state as it
-    /// was.
-    pub fn step(&mut self, window: &[f64], cmd: &mut [f64]) -> Result<Clamped, StepFault> {
-        self.net.step_rt(&mut self.ws, window, cmd)?;
-        let (pos, vel) = cmd.split_at_mut(self.limits.len());
-        let mut clamped = Clamped::default();
-        for (j, ((l, p), v)) in self.limits.iter().zip(pos).zip(vel).enumerate() {
-            let (pc, vc) = clamp_command(l, p, v);
-            self.pos_clamped[j] += usize::from(pc);
-            self.vel_clamped[j] += usize::from(vc);
-            clamped.pos += usize::from(pc);
-            clamped.vel += usize::from(vc);
+    /// Tells the stream where its trajectory ends: it has `t_len` points (T, at least 2) and
+    /// its final deceleration lasts `decel_s` seconds (what [`GoalBlend::decel_s`] measures on
+    /// a whole trajectory). The commands are then blended onto the goal over the last
+    /// [`GoalBlend::samples_for`] points, by the model file's rule, and the lead stops at the
+    /// final point, as in batch. Call it before the blend would start: a stream that has
+    /// already computed a command the end changes refuses it ([`StepFault::End`]), and so it
+    /// does a `t_len` below 2 or a `decel_s` that is not finite and ≥ 0. Allocates nothing.
+    pub fn set_end(&mut self, t_len: usize, decel_s: f64) -> Result<(), StepFault> {
+        if t_len < 2 {
+            return Err(StepFault::End {
+                why: "a trajectory of fewer than 2 points has no command to send",
+            });
         }
+        if !(decel_s.is_finite() && decel_s >= 0.0) {
+            return Err(StepFault::End {
+                why: "the final deceleration must last a finite, non-negative time",
+            });
+        }
+        let blend = self
+            .net
+            .goal_blend()
+            .samples_for(decel_s, self.net.dt(), t_len);
+        // Commands computed so far are for the points up to tick + 1 (none before a step).
+        if self.tick > 0 {
+            let last = self.tick + 1;
+            if last + blend >= t_len || last as f64 + self.lead > (t_len - 1) as f64 {
+                return Err(StepFault::End {
+                    why: "too late: commands the end changes were already computed",
+                });
+            }
+        }
+        self.end = Some(End { t_len, blend });
+        Ok(())
+    }
+
+    /// One tick: the window at t ([`Stepper::window_len`] values: the desired points t to
+    /// t + k + D) → the command for t + 1 in `cmd` (3N values: positions (rad), velocities
+    /// (rad/s), accelerations (rad/s²)), clamped into the limits. After the end set by
+    /// [`Stepper::set_end`], the command is the desired point itself (the goal, held). On a
+    /// fault nothing is written to `cmd` that should be sent; a non-finite window leaves the
+    /// state as it was, a fault of the model's output needs a [`Stepper::reset`].
+    pub fn step(&mut self, window: &[f64], cmd: &mut [f64]) -> Result<Clamped, StepFault> {
+        let n = self.limits.len();
+        if window.len() != self.window_len() || cmd.len() != 3 * n {
+            return Err(StepFault::Length {
+                window: window.len(),
+                out: cmd.len(),
+                need_window: self.window_len(),
+                need_out: 3 * n,
+            });
+        }
+        if let Some(k) = window.iter().position(|v| !v.is_finite()) {
+            return Err(StepFault::NonFinite {
+                output: false,
+                row: 0,
+                col: k,
+            });
+        }
+        let t = self.tick;
+        // The model's raw commands for the points t + 1 … t + D + 1 (the first tick) or for
+        // t + D + 1 (each later one), from its windows at u = point − 1.
+        let first = if t == 0 { 0 } else { self.delay };
+        for u in t + first..=t + self.delay {
+            if self.end.is_some_and(|e| u + 1 >= e.t_len) {
+                break;
+            }
+            self.raw(window, u - t, u + 1)?;
+        }
+        if t == 0 {
+            self.process(window, 1, false);
+        } else {
+            std::mem::swap(&mut self.cur, &mut self.ahead);
+        }
+        self.process(window, 2, true);
+        let clamped = self.emit(window, cmd)?;
+        self.tick += 1;
         Ok(clamped)
     }
 
-    /// [`Stepper::step`] from the desired samples at t, t + 1, …, t + k (k + 1 of them, N
-    /// values each; `[now, next]` for k = 1).
+    /// Writes the command for the point s = tick + 1 (`cur`, with the acceleration matching
+    /// its velocity between s − 1 and s + 1) into `cmd`, clamped, and keeps its velocity
+    /// correction for the next tick. `window` starts at point `tick`.
+    fn emit(&mut self, window: &[f64], cmd: &mut [f64]) -> Result<Clamped, StepFault> {
+        let n = self.limits.len();
+        let s = self.tick + 1;
+        let point = |rel: usize| &window[3 * n * rel..3 * n * (rel + 1)];
+        let (d, d_next) = (point(1), point(2));
+        let done = self.end.is_some_and(|e| s >= e.t_len);
+        let (pos, rest) = cmd.split_at_mut(n);
+        let (vel, acc) = rest.split_at_mut(n);
+        if done {
+            pos.copy_from_slice(&d[..n]);
+            vel.copy_from_slice(&d[n..2 * n]);
+            acc.copy_from_slice(&d[2 * n..]);
+        } else {
+            pos.copy_from_slice(&self.cur[..n]);
+            vel.copy_from_slice(&self.cur[n..]);
+            // One-sided at the final point, as crate::match_acceleration.
+            let last = self.end.is_some_and(|e| s + 1 >= e.t_len);
+            let dt = self.net.dt();
+            for j in 0..n {
+                let here = self.cur[n + j] - d[n + j];
+                let (after, span) = if last {
+                    (here, 1.0)
+                } else {
+                    (self.ahead[n + j] - d_next[n + j], 2.0)
+                };
+                acc[j] = d[2 * n + j] + (after - self.prev[j]) / (span * dt);
+            }
+        }
+        if let Some(k) = cmd.iter().position(|v| !v.is_finite()) {
+            return Err(StepFault::NonFinite {
+                output: true,
+                row: 0,
+                col: k,
+            });
+        }
+        for j in 0..n {
+            self.prev[j] = cmd[n + j] - d[n + j];
+        }
+        Ok(self.clamp(cmd))
+    }
+
+    /// Clamps a command into the limits ([`clamp_command`], and the accelerations into
+    /// ±acceleration where a limit has one, as [`crate::clamp`]), counting each clamp.
+    fn clamp(&mut self, cmd: &mut [f64]) -> Clamped {
+        let n = self.limits.len();
+        let (pos, rest) = cmd.split_at_mut(n);
+        let (vel, acc) = rest.split_at_mut(n);
+        let mut clamped = Clamped::default();
+        for (j, l) in self.limits.iter().enumerate() {
+            let (pc, vc) = clamp_command(l, &mut pos[j], &mut vel[j]);
+            let ac = l.acceleration.is_some_and(|amax| {
+                let over = acc[j].abs() > amax;
+                if over {
+                    acc[j] = acc[j].clamp(-amax, amax);
+                }
+                over
+            });
+            for (count, total, hit) in [
+                (&mut self.pos_clamped[j], &mut clamped.pos, pc),
+                (&mut self.vel_clamped[j], &mut clamped.vel, vc),
+                (&mut self.acc_clamped[j], &mut clamped.acc, ac),
+            ] {
+                *count += usize::from(hit);
+                *total += usize::from(hit);
+            }
+        }
+        clamped
+    }
+
+    /// The model's raw command for the point `p` from its window at `p − 1`, which starts at
+    /// point `offset` of the stream's `window`, into the ring with its correction.
+    fn raw(&mut self, window: &[f64], offset: usize, p: usize) -> Result<(), StepFault> {
+        let n = self.limits.len();
+        let w = self.net.window_len();
+        let sub = &window[3 * n * offset..3 * n * offset + w];
+        self.net.step_rt(&mut self.ws, sub, &mut self.out)?;
+        let slot = p % (self.delay + 2);
+        let (raw, c) = self.ring[4 * n * slot..4 * n * (slot + 1)].split_at_mut(2 * n);
+        raw.copy_from_slice(&self.out);
+        // The desired θ, θ̇ of p: the window's own next point (crate::window::NEXT).
+        let d = &window[3 * n * (offset + 1)..3 * n * (offset + 1) + 2 * n];
+        for ((c, r), d) in c.iter_mut().zip(&*raw).zip(d) {
+            *c = r - d;
+        }
+        Ok(())
+    }
+
+    /// The processed command `[θ, θ̇]` for the point q = tick + `rel` (lead, then blend, as
+    /// [`crate::feedforward()`]), from the ring, into `ahead` or `cur`. `window` starts at
+    /// point `tick`; after the end, the desired point itself.
+    fn process(&mut self, window: &[f64], rel: usize, ahead: bool) {
+        let n = self.limits.len();
+        let q = self.tick + rel;
+        let ring_len = self.delay + 2;
+        let d = &window[3 * n * rel..3 * n * rel + 2 * n];
+        let dst = if ahead {
+            &mut self.ahead
+        } else {
+            &mut self.cur
+        };
+        if self.end.is_some_and(|e| q >= e.t_len) {
+            dst.copy_from_slice(d);
+            return;
+        }
+        let slot = |p: usize| 4 * n * (p % ring_len);
+        if self.lead > 0.0 {
+            let last = self.end.map_or(f64::INFINITY, |e| (e.t_len - 1) as f64);
+            let x = (q as f64 + self.lead).min(last);
+            let i0 = x.floor() as usize;
+            let f = x - x.floor();
+            let i1 = if f > 0.0 { i0 + 1 } else { i0 };
+            let (c0, c1) = (slot(i0) + 2 * n, slot(i1) + 2 * n);
+            for k in 0..2 * n {
+                dst[k] = d[k] + (1.0 - f) * self.ring[c0 + k] + f * self.ring[c1 + k];
+            }
+        } else {
+            dst.copy_from_slice(&self.ring[slot(q)..slot(q) + 2 * n]);
+        }
+        if let Some(e) = self.end {
+            if q + e.blend >= e.t_len {
+                let kept = GoalBlend::kept(q, e.t_len, e.blend);
+                for k in 0..2 * n {
+                    dst[k] = d[k] + kept * (dst[k] - d[k]);
+                }
+            }
+        }
+    }
+}
+
+impl Stepper {
+    /// [`Stepper::step`] from the desired samples at t, t + 1, …, t + k + D
+    /// ([`Stepper::points`] of them, N values each).
     pub fn step_samples(
         &mut self,
         points: &[Sample],
         cmd: &mut [f64],
     ) -> Result<Clamped, StepFault> {
-        if points.len() != self.lookahead() + 1 {
+        if points.len() != self.points() {
             return Err(StepFault::Points {
                 got: points.len(),
-                values: self.window.len(),
+                values: self.window_len(),
             });
         }
         let mut window = std::mem::take(&mut self.window);
@@ -233,15 +499,13 @@ impl Stepper {
     }
 
     /// The clamps since the last reset, per joint, in [`crate::feedforward()`]'s report form
-    /// (no filter: `filter_window` is 0; accelerations are not streamed). Allocates: call it
-    /// outside the control loop.
+    /// (no filter: `filter_window` is 0). Allocates: call it outside the control loop.
     pub fn report(&self) -> ClampReport {
-        let n = self.limits.len();
         ClampReport {
             joints: self.net.joints().to_vec(),
             pos_clamped: self.pos_clamped.clone(),
             vel_clamped: self.vel_clamped.clone(),
-            acc_clamped: vec![0; n],
+            acc_clamped: self.acc_clamped.clone(),
             filter_window: 0,
             checked: true,
         }

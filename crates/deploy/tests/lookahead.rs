@@ -5,8 +5,8 @@
 
 use deploy::window::{width, window, NEXT};
 use deploy::{
-    clamp_command, commands_raw, fill_window, testing, Arch, DeployError, ModelFile, Net, Param,
-    Sample, StepFault, Stepper,
+    blend_goal, clamp, commands_raw, fill_window, match_acceleration, testing, Arch, DeployError,
+    ModelFile, Net, Param, Sample, StepFault, Stepper,
 };
 use nalgebra::DMatrix;
 use std::path::Path;
@@ -161,14 +161,20 @@ fn steps_agree_with_a_whole_run_bit_for_bit() {
 }
 
 #[test]
-fn the_stream_gives_the_batch_commands_from_k_plus_one_points() {
+fn the_stream_gives_the_batch_commands_from_k_plus_d_plus_one_points() {
     let k = 3;
     let m = testing::model_looking_ahead(Arch::FinDwh, 7, k, 3);
     let net = Net::new(&m).unwrap();
     let d = desired(40);
-    let raw = commands_raw(&net, &mut net.workspace(), &d).unwrap();
+    // The batch path without its filter (the stream's), clamped.
+    let mut want = commands_raw(&net, &mut net.workspace(), &d).unwrap();
+    blend_goal(&mut want, &d, net.goal_blend());
+    match_acceleration(&mut want, &d);
+    let report = clamp(&mut want, &m.robot.limits).unwrap();
     let mut s = Stepper::from_model(&m).unwrap();
-    assert_eq!((s.lookahead(), s.window_len()), (k, 84));
+    // No lead: the stream runs one sample behind, for the matching acceleration.
+    assert_eq!((s.lookahead(), s.delay(), s.points()), (k, 1, k + 2));
+    assert_eq!(s.window_len(), 3 * 7 * (k + 2));
     let row = |m: &DMatrix<f64>, t: usize| m.row(t).iter().copied().collect::<Vec<f64>>();
     let rows: Vec<[Vec<f64>; 3]> = (0..d.len())
         .map(|t| [row(&d.pos, t), row(&d.vel, t), row(&d.acc, t)])
@@ -182,26 +188,33 @@ fn the_stream_gives_the_batch_commands_from_k_plus_one_points() {
             acc: a,
         }
     };
-    let mut clamps = 0;
+    s.set_end(d.len(), deploy::GoalBlend::decel_s(&d)).unwrap();
     for t in 0..d.len() - 1 {
-        let points: Vec<Sample> = (t..=t + k).map(sample).collect();
-        let mut cmd = [0.0; 14];
-        clamps += s.step_samples(&points, &mut cmd).unwrap().total();
-        for (j, l) in m.robot.limits.iter().enumerate() {
-            let (mut p, mut v) = (raw.pos[(t + 1, j)], raw.vel[(t + 1, j)]);
-            clamp_command(l, &mut p, &mut v);
-            assert_eq!(cmd[j].to_bits(), p.to_bits(), "t {t} pos {j}");
-            assert_eq!(cmd[7 + j].to_bits(), v.to_bits(), "t {t} vel {j}");
+        let points: Vec<Sample> = (t..t + s.points()).map(sample).collect();
+        let mut cmd = [0.0; 21];
+        s.step_samples(&points, &mut cmd).unwrap();
+        for j in 0..7 {
+            for (part, m) in [&want.pos, &want.vel, &want.acc].into_iter().enumerate() {
+                assert_eq!(
+                    cmd[7 * part + j].to_bits(),
+                    m[(t + 1, j)].to_bits(),
+                    "t {t} part {part} joint {j}"
+                );
+            }
         }
     }
-    assert!(clamps > 0, "the test should clamp");
-    // The paper's two points are not enough for this model.
-    let mut cmd = [0.0; 14];
+    assert!(report.total() > 0, "the test should clamp");
+    // The model's own k + 1 points are not enough for the stream.
+    let mut cmd = [0.0; 21];
+    let few: Vec<Sample> = (0..=k).map(sample).collect();
     assert_eq!(
-        s.step_samples(&[sample(0), sample(1)], &mut cmd),
-        Err(StepFault::Points { got: 2, values: 84 })
+        s.step_samples(&few, &mut cmd),
+        Err(StepFault::Points {
+            got: k + 1,
+            values: 105
+        })
     );
-    let mut w = vec![0.0; 84];
+    let mut w = vec![0.0; 105];
     assert!(matches!(
         fill_window(&[sample(0), sample(1)], &mut w[..83]),
         Err(StepFault::Points { got: 2, values: 83 })

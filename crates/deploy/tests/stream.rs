@@ -1,11 +1,12 @@
-//! The streaming stepper: the same commands as `commands_raw` then the same clamp rule as
-//! `feedforward`, restart from rest, typed faults, and no allocation in a step (`allocation-counter`'s
-//! global allocator, which counts per thread).
+//! The streaming stepper: feed-forward's commands without its filter (from the batch path's
+//! public steps), the same clamp rule, restart from rest, typed faults, and no allocation in a
+//! step (`allocation-counter`'s global allocator, which counts per thread).
 
 use deploy::window::window;
 use deploy::{
-    clamp_command, commands_raw, feedforward, fill_window, testing, Arch, Clamped, DeployError,
-    Net, Sample, StepFault, Stepper,
+    advance_correction, blend_goal, clamp, clamp_command, commands_raw, feedforward, fill_window,
+    match_acceleration, testing, Arch, DeployError, GoalBlend, ModelFile, Net, Sample, StepFault,
+    Stepper,
 };
 use nalgebra::DMatrix;
 use robot::JointLimit;
@@ -29,56 +30,184 @@ fn desired(t_len: usize, amp: f64) -> Trajectory {
     }
 }
 
-fn windows(d: &Trajectory) -> Vec<Vec<f64>> {
-    (0..d.len() - 1)
+/// The stream's windows for `s` over `d`: the points t … t + k + D, each past the end
+/// repeating the final point, for t = 0 … `ticks` − 1.
+fn windows(s: &Stepper, d: &Trajectory, ticks: usize) -> Vec<Vec<f64>> {
+    (0..ticks)
         .map(|t| {
-            let mut w = vec![0.0; 42];
-            window(&d.pos, &d.vel, &d.acc, d.len(), t, 1, &mut w);
+            let mut w = vec![0.0; s.window_len()];
+            window(&d.pos, &d.vel, &d.acc, d.len(), t, s.points() - 1, &mut w);
             w
         })
         .collect()
 }
 
+/// `m` with a lead of `lead_s`, a goal blend of at least 0.6 s (the test trajectories end
+/// moving) and a tight acceleration limit, so every clamp path runs.
+fn with_lead(mut m: ModelFile, lead_s: f64) -> ModelFile {
+    m.lead_s = lead_s;
+    m.robot.goal_blend.min_s = 0.6;
+    for l in &mut m.robot.limits {
+        l.acceleration = Some(40.0);
+    }
+    m
+}
+
+/// The batch path without its filter, from its public steps: raw commands, the lead, the
+/// goal blend (when `blend`), the matching acceleration; not yet clamped.
+fn unfiltered(net: &Net, d: &Trajectory, blend: bool) -> Trajectory {
+    let mut c = commands_raw(net, &mut net.workspace(), d).unwrap();
+    advance_correction(&mut c, d, net.lead_s() / net.dt());
+    if blend {
+        blend_goal(&mut c, d, net.goal_blend());
+    }
+    match_acceleration(&mut c, d);
+    c
+}
+
+/// Rows 1 … T − 1 of `c`: the commands a stream sends (row 0 is the desired first point).
+fn sent(c: &Trajectory) -> Trajectory {
+    let rows = c.len() - 1;
+    Trajectory {
+        pos: c.pos.rows(1, rows).into_owned(),
+        vel: c.vel.rows(1, rows).into_owned(),
+        acc: c.acc.rows(1, rows).into_owned(),
+        ..c.clone()
+    }
+}
+
+/// Asserts that the streamed command `cmd` is row `t` of `want`, bit for bit.
+fn assert_row(cmd: &[f64], want: &Trajectory, t: usize, what: &str) {
+    let n = want.dof();
+    for j in 0..n {
+        for (k, m) in [&want.pos, &want.vel, &want.acc].into_iter().enumerate() {
+            assert_eq!(
+                cmd[k * n + j].to_bits(),
+                m[(t, j)].to_bits(),
+                "{what}: row {t}, part {k}, joint {j}: {} against {}",
+                cmd[k * n + j],
+                m[(t, j)]
+            );
+        }
+    }
+}
+
+/// With the end set, the stream gives feed-forward's commands without the filter, bit for bit,
+/// for leads of none, a whole sample and fractions of two, then the goal held; it restarts
+/// from rest, and counts every clamp as the batch clamp does.
 #[test]
-fn streamed_commands_are_the_raw_commands_clamped_and_restart_from_rest() {
-    let m = testing::model(Arch::FinDwh, 7, 3);
-    let net = Net::new(&m).unwrap();
+fn with_the_end_set_streamed_commands_are_the_unfiltered_batch_commands() {
     // Swings past the ±2 rad bounds and the 1.5 rad/s limit, so some commands are clamped.
     let d = desired(60, 2.1);
-    let raw = commands_raw(&net, &mut net.workspace(), &d).unwrap();
-    let mut s = Stepper::from_model(&m).unwrap();
-    let mut clamps = (0, 0);
-    for pass in 0..2 {
-        s.reset();
-        for (t, w) in windows(&d).iter().enumerate() {
-            let mut cmd = [0.0; 14];
-            let c = s.step(w, &mut cmd).unwrap();
-            let mut want = Clamped::default();
-            for (j, l) in m.robot.limits.iter().enumerate() {
-                let (mut p, mut v) = (raw.pos[(t + 1, j)], raw.vel[(t + 1, j)]);
-                let (pc, vc) = clamp_command(l, &mut p, &mut v);
-                want.pos += usize::from(pc);
-                want.vel += usize::from(vc);
-                assert_eq!(cmd[j].to_bits(), p.to_bits(), "pass {pass} t {t} pos {j}");
-                assert_eq!(
-                    cmd[7 + j].to_bits(),
-                    v.to_bits(),
-                    "pass {pass} t {t} vel {j}"
-                );
+    let decel = GoalBlend::decel_s(&d);
+    for (lead_s, delay) in [(0.0, 1), (0.05, 2), (0.0625, 3), (0.075, 3)] {
+        let m = with_lead(testing::model(Arch::FinDwh, 7, 3), lead_s);
+        let net = Net::new(&m).unwrap();
+        assert!(
+            net.goal_blend().samples(&d) >= 5,
+            "the blend should span samples"
+        );
+        let mut want = unfiltered(&net, &d, true);
+        let report = clamp(&mut sent(&want), &m.robot.limits).unwrap();
+        clamp(&mut want, &m.robot.limits).unwrap();
+        let mut goal = d.clone();
+        clamp(&mut goal, &m.robot.limits).unwrap();
+        let mut s = Stepper::from_model(&m).unwrap();
+        assert_eq!(
+            (s.delay(), s.points(), s.command_len()),
+            (delay, delay + 2, 21)
+        );
+        for pass in 0..2 {
+            s.reset();
+            s.set_end(d.len(), decel).unwrap();
+            let mut r = None;
+            for (t, w) in windows(&s, &d, d.len() + 2).iter().enumerate() {
+                let mut cmd = [0.0; 21];
+                s.step(w, &mut cmd).unwrap();
+                let row = (t + 1).min(d.len() - 1);
+                let what = format!("lead {lead_s} s, pass {pass}");
+                if t + 1 < d.len() {
+                    assert_row(&cmd, &want, row, &what);
+                    r = Some(s.report());
+                } else {
+                    // After the end: the goal, held (clamped: this one moves at the end).
+                    assert_row(&cmd, &goal, row, &what);
+                }
             }
-            assert_eq!(c, want, "pass {pass} t {t}");
-            clamps.0 += c.pos;
-            clamps.1 += c.vel;
+            let r = r.unwrap();
+            assert_eq!(
+                (&r.pos_clamped, &r.vel_clamped, &r.acc_clamped),
+                (
+                    &report.pos_clamped,
+                    &report.vel_clamped,
+                    &report.acc_clamped
+                ),
+                "lead {lead_s} s"
+            );
+            assert_eq!((r.filter_window, r.checked), (0, true));
         }
-        let r = s.report();
-        assert_eq!(r.pos_clamped.iter().sum::<usize>() * (pass + 1), clamps.0);
-        assert_eq!(r.vel_clamped.iter().sum::<usize>() * (pass + 1), clamps.1);
-        assert_eq!((r.filter_window, r.checked), (0, true));
+        let parts = [
+            &report.pos_clamped,
+            &report.vel_clamped,
+            &report.acc_clamped,
+        ];
+        assert!(
+            parts.iter().all(|p| p.iter().sum::<usize>() > 0),
+            "the test should clamp every part: {report:?}"
+        );
     }
-    assert!(
-        clamps.0 > 0 && clamps.1 > 0,
-        "the test should clamp: {clamps:?}"
+}
+
+/// Without the end, the stream cannot blend, and its lead reads the model's commands for the
+/// repeated final point: until both matter, its commands are the batch ones without filter
+/// and blend.
+#[test]
+fn without_the_end_streamed_commands_are_the_unblended_batch_commands() {
+    let d = desired(60, 1.0);
+    let m = with_lead(testing::model(Arch::Dwh, 7, 4), 0.0625);
+    let net = Net::new(&m).unwrap();
+    let mut want = unfiltered(&net, &d, false);
+    clamp(&mut want, &m.robot.limits).unwrap();
+    let mut s = Stepper::from_model(&m).unwrap();
+    let mut cmd = [0.0; 21];
+    // The command for t + 1 reads the correction at t + 2 + ⌈lead⌉ = t + 5.
+    for (t, w) in windows(&s, &d, d.len() - 5).iter().enumerate() {
+        s.step(w, &mut cmd).unwrap();
+        assert_row(&cmd, &want, t + 1, "no end");
+    }
+}
+
+#[test]
+fn a_late_or_meaningless_end_is_refused_and_changes_nothing() {
+    let d = desired(40, 1.0);
+    let m = with_lead(testing::model(Arch::FinDwh, 7, 2), 0.075);
+    let mut s = Stepper::from_model(&m).unwrap();
+    for (t_len, decel) in [(1, 1.0), (40, f64::NAN), (40, -0.1), (40, f64::INFINITY)] {
+        assert!(matches!(
+            s.set_end(t_len, decel),
+            Err(StepFault::End { .. })
+        ));
+    }
+    let w = windows(&s, &d, 40);
+    let mut cmd = [0.0; 21];
+    for w in &w[..30] {
+        s.step(w, &mut cmd).unwrap();
+    }
+    // 30 ticks computed the commands up to point 31: an end at 40 with a blend of 1.5 s (the
+    // rule's longest, for a deceleration of 3 s) is too late; one of 0.4 s would not be.
+    let e = s.set_end(40, 3.0).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "stream end refused: too late: commands the end changes were already computed"
     );
+    // Refused, it was not kept: the stream goes on as one without an end.
+    let mut again = Stepper::from_model(&m).unwrap();
+    let mut other = [0.0; 21];
+    for w in &w[..31] {
+        again.step(w, &mut other).unwrap();
+    }
+    s.step(&w[30], &mut cmd).unwrap();
+    assert_eq!(cmd, other);
 }
 
 /// `feedforward` with tight limits equals `feedforward` with none, clamped point by point by
@@ -180,51 +309,38 @@ fn clamp_command_keeps_commands_inside_the_limits() {
 
 #[test]
 fn a_step_never_allocates_even_when_it_fails() {
-    let m = testing::model(Arch::FinDwh, 7, 7);
+    let m = with_lead(testing::model(Arch::FinDwh, 7, 7), 0.0625);
     let mut s = Stepper::from_model(&m).unwrap();
     let d = desired(80, 2.1);
-    let w = windows(&d);
+    let w = windows(&s, &d, 80);
     let mut bad = w[3].clone();
     bad[5] = f64::NAN;
-    let mut cmd = [0.0; 14];
-    let (pos, vel, acc) = (d.pos.row(4), d.vel.row(4), d.acc.row(4));
-    let (p1, v1, a1): (Vec<f64>, Vec<f64>, Vec<f64>) = (
-        d.pos.row(5).iter().copied().collect(),
-        d.vel.row(5).iter().copied().collect(),
-        d.acc.row(5).iter().copied().collect(),
-    );
-    let (p0, v0, a0): (Vec<f64>, Vec<f64>, Vec<f64>) = (
-        pos.iter().copied().collect(),
-        vel.iter().copied().collect(),
-        acc.iter().copied().collect(),
-    );
-    let now = Sample {
-        pos: &p0,
-        vel: &v0,
-        acc: &a0,
-    };
-    let next = Sample {
-        pos: &p1,
-        vel: &v1,
-        acc: &a1,
-    };
-    let short = Sample {
-        pos: &p1[..6],
-        ..next
-    };
-    let mut faults = Vec::with_capacity(3);
+    let mut cmd = [0.0; 21];
+    let row = |m: &DMatrix<f64>, t: usize| m.row(t).iter().copied().collect::<Vec<f64>>();
+    let rows: Vec<[Vec<f64>; 3]> = (4..4 + s.points())
+        .map(|t| [row(&d.pos, t), row(&d.vel, t), row(&d.acc, t)])
+        .collect();
+    let points: Vec<Sample> = rows
+        .iter()
+        .map(|[pos, vel, acc]| Sample { pos, vel, acc })
+        .collect();
+    let mut short = points.clone();
+    short[1].pos = &rows[1][0][..6];
+    let mut faults = Vec::with_capacity(4);
     let mut clamped = 0;
     let n = allocations(|| {
         for _ in 0..3 {
             s.reset();
+            s.set_end(80, 0.5).unwrap();
             for w in &w {
                 clamped += s.step(w, &mut cmd).map_or(0, |c| c.total());
             }
-            clamped += s.step_samples(&[now, next], &mut cmd).unwrap().total();
+            clamped += s.step_samples(&points, &mut cmd).unwrap().total();
         }
         faults.push(s.step(&bad, &mut cmd).unwrap_err());
         faults.push(s.step(&w[0][..41], &mut cmd).unwrap_err());
-        faults.push(s.step_samples(&[now, short], &mut cmd).unwrap_err());
+        faults.push(s.step_samples(&short, &mut cmd).unwrap_err());
+        faults.push(s.set_end(1, 0.5).unwrap_err());
     });
     assert_eq!(n, 0, "allocator calls during streaming");
     // The counter does see allocations.
@@ -240,11 +356,14 @@ fn a_step_never_allocates_even_when_it_fails() {
             },
             StepFault::Length {
                 window: 41,
-                out: 14,
-                need_window: 42,
-                need_out: 14
+                out: 21,
+                need_window: 105,
+                need_out: 21
             },
             StepFault::Joints { got: 6, need: 7 },
+            StepFault::End {
+                why: "a trajectory of fewer than 2 points has no command to send"
+            },
         ]
     );
     // The faults convert into the errors the CLI prints.

@@ -154,21 +154,38 @@ impl GoalBlend {
         Ok(())
     }
 
-    /// Samples of the blend for `desired` (at least one, at most its length).
+    /// Samples of the blend for `desired` (at least one, at most its length):
+    /// [`GoalBlend::samples_for`] its final deceleration ([`GoalBlend::decel_s`]).
     pub fn samples(&self, desired: &Trajectory) -> usize {
+        self.samples_for(GoalBlend::decel_s(desired), desired.dt, desired.len())
+    }
+
+    /// Duration of the final deceleration of `desired` (s): from the last sample where the
+    /// joint speed (the norm of θ̇d over the joints) stops falling towards the end, to the end.
+    pub fn decel_s(desired: &Trajectory) -> f64 {
         let t_len = desired.len();
         if t_len == 0 {
-            return 1;
+            return 0.0;
         }
         let speed = |t: usize| desired.vel.row(t).norm();
         let mut peak = t_len - 1;
         while peak > 0 && speed(peak - 1) >= speed(peak) {
             peak -= 1;
         }
-        let decel_s = (t_len - 1 - peak) as f64 * desired.dt;
+        (t_len - 1 - peak) as f64 * desired.dt
+    }
+
+    /// Samples of the blend (at least one, at most `t_len`) for a trajectory of `t_len`
+    /// samples `dt` apart (s) whose final deceleration lasts `decel_s` (s): the rule's share
+    /// of `decel_s` less its offset, within its bounds, rounded to samples. What a stream that
+    /// is told where its trajectory ends uses (`deploy::Stepper::set_end`).
+    pub fn samples_for(&self, decel_s: f64, dt: f64, t_len: usize) -> usize {
+        if t_len == 0 {
+            return 1;
+        }
         let blend_s = (self.decel_share * (decel_s - self.decel_offset_s).max(0.0))
             .clamp(self.min_s, self.max_s);
-        ((blend_s / desired.dt).round() as usize).clamp(1, t_len)
+        ((blend_s / dt).round() as usize).clamp(1, t_len)
     }
 
     /// Share of the learned correction (command − desired) kept at sample `t` of a `t_len`-
