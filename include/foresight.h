@@ -139,13 +139,24 @@ int32_t fs_feedforward(const struct FsModel *model,
 // stepper: release it with `fs_stepper_free`.
 int32_t fs_stepper_new(const struct FsModel *model, struct FsStepper **out);
 
-// One tick: the window at t (`window_len` = 3N(k + 1) values for a model looking k points
-// ahead: θ, θ̇, θ̈ at t, t + 1, …, t + k, N joints each, a point past the trajectory's end
-// repeating its final point; rad, rad/s, rad/s²; 6N for the paper's k = 1) → the command for t + 1 in `cmd`
-// (`cmd_len` = 2N values: positions (rad), then velocities (rad/s)), clamped into the joint
-// limits; `*clamped` (when not NULL) receives the number of values clamped. No Savitzky–Golay
-// filter (it would need future samples) and no goal blend: after the last point, hold the
-// desired goal. Real-time safe: no allocation, no lock, no panic.
+// Desired points one stepper window holds (0 for NULL): t … t + k + D, where k is the model's
+// lookahead and D = ceil(lead / dt) + 1 the samples the stream runs behind its newest point
+// (for the correction lead and the matching acceleration). A window is 3N values per point.
+//
+// # Safety
+// `stepper` is NULL or a live stepper.
+size_t fs_stepper_points(const struct FsStepper *stepper);
+
+// One tick: the window at t (`window_len` = 3N · `fs_stepper_points` values: θ, θ̇, θ̈ of
+// the desired points t, t + 1, …, N joints each, a point past the trajectory's end
+// repeating its final point; rad, rad/s, rad/s²; a caller that keeps each desired point as
+// 3N contiguous values passes a slice of its buffer) → the command for t + 1 in `cmd`
+// (`cmd_len` = 3N values: positions (rad), velocities (rad/s), accelerations (rad/s²)),
+// clamped into the joint limits; `*clamped` (when not NULL) receives the number of values
+// clamped. The command is feed-forward's without its Savitzky–Golay filter: the correction
+// led, the acceleration matched and, once `fs_stepper_set_end` has told where the trajectory
+// ends, blended onto the goal (without it, hold the desired goal after the last point).
+// Real-time safe: no allocation, no lock, no panic.
 //
 // # Safety
 // `stepper` is NULL or a live stepper used by this thread alone; `window` is NULL or holds
@@ -158,24 +169,32 @@ int32_t fs_stepper_step(struct FsStepper *stepper,
                         size_t cmd_len,
                         size_t *clamped);
 
-// `fs_stepper_step` from the desired samples at t (`pos`, `vel`, `acc`) and t + 1
-// (`pos_next`, `vel_next`, `acc_next`), `joints` = N values each, for a model with the paper's
-// lookahead k = 1 (a model looking further ahead needs more points: `FS_ERR_SIZE`; use
-// `fs_stepper_step`). Real-time safe.
+// `fs_stepper_step` from the desired points t … t + `points` − 1 (`points` =
+// `fs_stepper_points`) given as three row-major `points` × `joints` buffers of positions,
+// velocities and accelerations (a wrong count is `FS_ERR_SIZE`). Real-time safe.
 //
 // # Safety
-// As `fs_stepper_step`; each sample pointer is NULL or holds `joints` values.
-int32_t fs_stepper_step_samples(struct FsStepper *stepper,
-                                size_t joints,
-                                const double *pos,
-                                const double *vel,
-                                const double *acc,
-                                const double *pos_next,
-                                const double *vel_next,
-                                const double *acc_next,
-                                double *cmd,
-                                size_t cmd_len,
-                                size_t *clamped);
+// As `fs_stepper_step`; `pos`, `vel` and `acc` are NULL or hold `points` × `joints` values.
+int32_t fs_stepper_step_points(struct FsStepper *stepper,
+                               size_t points,
+                               size_t joints,
+                               const double *pos,
+                               const double *vel,
+                               const double *acc,
+                               double *cmd,
+                               size_t cmd_len,
+                               size_t *clamped);
+
+// Tells the stepper where its trajectory ends: `t_len` points (at least 2), whose final
+// deceleration lasts `decel_s` seconds (from the last point where the joint speed stops
+// falling towards the end). The commands are then blended onto the goal by the model file's
+// rule, as `fs_feedforward` does. Call it after `fs_stepper_reset` and before the blend would
+// start; a late call, a `t_len` below 2 or a `decel_s` that is not finite and ≥ 0 is
+// `FS_ERR_INVALID` and leaves the stepper as it was. Real-time safe.
+//
+// # Safety
+// `stepper` is NULL or a live stepper used by this thread alone.
+int32_t fs_stepper_set_end(struct FsStepper *stepper, size_t t_len, double decel_s);
 
 // Back to rest for a new trajectory (zero filter and hidden state). NULL is ignored.
 // Real-time safe.

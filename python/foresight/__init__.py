@@ -14,11 +14,16 @@ or stream one 20 Hz window at a time in a control loop::
 
     stream = model.stream()
     stream.reset()
-    cmd = stream.step(foresight.window(pos[t], vel[t], acc[t], pos[t + 1], vel[t + 1], acc[t + 1]))
+    stream.set_end(len(pos), decel_s)  # optional: T points, final deceleration decel_s (s)
+    # send the first desired point itself, then for t = 0 … T − 2:
+    rows = np.minimum(np.arange(t, t + stream.points), len(pos) - 1)  # final point repeated
+    cmd = stream.step(foresight.window(pos[rows], vel[rows], acc[rows]))
+    # cmd: the command for t + 1, positions, velocities, accelerations (3N values)
 
 ``foresight.ros.rewrite_trajectory`` does the same for the points of a ROS JointTrajectory.
 The numbers are those of the ``foresight feedforward`` command, bit for bit: both call the
-same Rust code (the ``deploy`` crate).
+same Rust code (the ``deploy`` crate); a stream's are feed-forward's without its smoothing
+filter.
 """
 
 from . import ros

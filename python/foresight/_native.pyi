@@ -16,6 +16,15 @@ class Limit(TypedDict):
     effort: float  # N m
     acceleration: Optional[float]  # rad/s², None when unknown
 
+class GoalBlend(TypedDict):
+    """How feed-forward blends its commands onto the goal: over the last
+    ``decel_share`` × (final deceleration − ``decel_offset_s``) seconds, within [``min_s``, ``max_s``]."""
+
+    decel_share: float
+    decel_offset_s: float  # s
+    min_s: float  # s
+    max_s: float  # s
+
 class ClampReport(TypedDict):
     """What post-processing did to the commands."""
 
@@ -55,7 +64,10 @@ class Model:
         """``inverse`` (outputs are commands) or ``forward`` (FIN: predicted states)."""
     @property
     def lead_s(self) -> float:
-        """How far feed-forward advances the learned correction (s; ``foresight lead``)."""
+        """How far feed-forward advances the learned correction (s; ``foresight tune``)."""
+    @property
+    def goal_blend(self) -> GoalBlend:
+        """The model file's goal blend rule (``foresight tune`` may set it)."""
     def feedforward(
         self,
         pos: npt.NDArray[np.float64],
@@ -105,34 +117,60 @@ class Model:
         """A stepper at rest streaming this model's commands (ValueError for a forward model)."""
 
 class Stream:
-    """Streams commands one window per tick: no filter (it would need future samples), no
-    goal blend, the joint limits applied to every command. After a trajectory's last point,
-    hold the desired goal."""
+    """Streams commands one window per tick: the commands of :meth:`Model.feedforward` without
+    its Savitzky–Golay filter (which would need samples after t): the correction advanced by
+    the model's ``lead_s``, the acceleration matching the velocity command, the goal blend once
+    :meth:`set_end` is told where the trajectory ends, the joint limits applied to every
+    command. The stream runs ``delay`` samples behind the newest point it is given.
+
+    At a trajectory's start: :meth:`reset`, :meth:`set_end` when the end is known, send the
+    desired first point itself; then for t = 0, 1, …, pass the desired points t … t + ``points``
+    − 1 (the final point repeated past the end) and send the command for t + 1."""
 
     def step(self, window: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-        """The window at t (6N values: θ(t), θ̇(t), θ̈(t), θ(t+1), θ̇(t+1), θ̈(t+1); rad, rad/s,
-        rad/s²) → the command for t + 1 (2N values: positions (rad), then velocities (rad/s)).
-        Raises ValueError for a wrong length or a non-finite value (the state is unchanged)."""
+        """The window at t (``window_len`` values: the desired points t … t + k + D, each
+        θ ×N (rad), θ̇ ×N (rad/s), θ̈ ×N (rad/s²); :func:`window` builds it) → the command for
+        t + 1 (3N values: positions (rad), velocities (rad/s), accelerations (rad/s²)), clamped
+        into the model's joint limits. After the end set by :meth:`set_end` (t + 1 ≥ ``t_len``)
+        it is the desired point t + 1 itself, clamped. Raises ValueError for a wrong length or a
+        non-finite value (the state is unchanged)."""
+    def set_end(self, t_len: int, decel_s: float) -> None:
+        """Tells the stream where its trajectory ends: ``t_len`` points, whose final
+        deceleration lasts ``decel_s`` seconds (from the last peak of the joint speed ‖θ̇‖, the
+        norm over the joints, to the final point). The commands are then blended onto the
+        goal by the model's ``goal_blend`` and the lead stops at the final point, exactly as
+        :meth:`Model.feedforward` without its filter. Call it before the blend would start,
+        usually right after :meth:`reset`. Raises ValueError for ``t_len`` < 2, a ``decel_s``
+        that is not finite and ≥ 0, or a call too late (a command the end changes was already
+        computed); the stream is unchanged then."""
     def reset(self) -> None:
-        """Back to rest for a new trajectory (zero filter and hidden state, zero clamp counts)."""
+        """Back to rest for a new trajectory (zero hidden state, no end, zero clamp counts)."""
     def report(self) -> ClampReport:
         """The clamps since the last reset (``filter_window`` 0)."""
     @property
     def window_len(self) -> int:
-        """Values in one window: 3N(k + 1) for a model looking k points ahead (6N for k = 1)."""
+        """Values in one window: 3N · ``points``."""
+    @property
+    def points(self) -> int:
+        """Desired points in one window: t … t + k + D, k + D + 1 of them (k = ``lookahead``,
+        D = ``delay``; 3 or 4 for the paper's models)."""
     @property
     def lookahead(self) -> int:
-        """Future desired points k in the window: the command for t + 1 needs the point t + k."""
+        """The model's lookahead k: future points each of its own windows holds after t."""
+    @property
+    def delay(self) -> int:
+        """Samples D the stream runs behind the newest point it is given: ⌈lead_s / dt⌉ + 1
+        (for the lead and the matching acceleration)."""
     @property
     def command_len(self) -> int:
-        """Values in one command (2N)."""
+        """Values in one command (3N)."""
 
 def window(
     pos: npt.NDArray[np.float64],
     vel: npt.NDArray[np.float64],
     acc: npt.NDArray[np.float64],
-    pos_next: npt.NDArray[np.float64],
-    vel_next: npt.NDArray[np.float64],
-    acc_next: npt.NDArray[np.float64],
 ) -> npt.NDArray[np.float64]:
-    """The 6N-element window from the desired samples at t and t + 1 (N values each)."""
+    """The window of P desired points t … t + P − 1 from ``pos`` (rad), ``vel`` (rad/s) and
+    ``acc`` (rad/s²), each of shape (P, N): 3N · P values, point-major (for each point θ ×N,
+    θ̇ ×N, θ̈ ×N). Raises ValueError, naming the argument and the shapes, when the shapes differ
+    or are not 2-D."""

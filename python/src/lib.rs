@@ -16,7 +16,9 @@ use deploy::{
 };
 use nalgebra::DMatrix;
 use numpy::ndarray::ArrayView2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn,
+};
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyPermissionError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -169,6 +171,21 @@ impl Model {
         self.file.lead_s
     }
 
+    /// How feed-forward blends the commands onto the goal (the model file's rule, `foresight
+    /// tune` may set it): `{"decel_share", "decel_offset_s" (s), "min_s" (s), "max_s" (s)}`;
+    /// the blend spans `decel_share` × (final deceleration − `decel_offset_s`), within
+    /// [`min_s`, `max_s`].
+    #[getter]
+    fn goal_blend<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let b = &self.file.robot.goal_blend;
+        let d = PyDict::new(py);
+        d.set_item("decel_share", b.decel_share)?;
+        d.set_item("decel_offset_s", b.decel_offset_s)?;
+        d.set_item("min_s", b.min_s)?;
+        d.set_item("max_s", b.max_s)?;
+        Ok(d)
+    }
+
     /// `inverse` (outputs are commands) or `forward` (FIN: outputs are predicted states).
     #[getter]
     fn kind(&self) -> &'static str {
@@ -290,8 +307,10 @@ struct Stream {
 
 #[pymethods]
 impl Stream {
-    /// The window at t (`window_len` values; 6N for the paper's lookahead 1) → the command for t + 1 (2N values: positions (rad), then
-    /// velocities (rad/s)), clamped into the model's joint limits.
+    /// The window at t (`window_len` values: the desired points t … t + k + D, each
+    /// `[θ (rad) ×N, θ̇ (rad/s) ×N, θ̈ (rad/s²) ×N]`; past the trajectory's end, the final point
+    /// repeated) → the command for t + 1 (3N values: positions (rad), velocities (rad/s),
+    /// accelerations (rad/s²)), clamped into the model's joint limits.
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -306,7 +325,15 @@ impl Stream {
         Ok(PyArray1::from_slice(py, &self.cmd))
     }
 
-    /// Back to rest for a new trajectory (zero filter and hidden state, zero clamp counts).
+    /// Tells the stream where its trajectory ends: `t_len` points, whose final deceleration
+    /// lasts `decel_s` seconds; the commands are then blended onto the goal by the model's
+    /// `goal_blend`, as feed-forward does. Call it before the blend would start (right after
+    /// `reset`); a `ValueError` for `t_len` < 2, a `decel_s` not finite and ≥ 0, or too late.
+    fn set_end(&mut self, t_len: usize, decel_s: f64) -> PyResult<()> {
+        self.stepper.set_end(t_len, decel_s).map_err(fault_err)
+    }
+
+    /// Back to rest for a new trajectory (zero hidden state, no end, zero clamp counts).
     fn reset(&mut self) {
         self.stepper.reset();
     }
@@ -316,64 +343,96 @@ impl Stream {
         report_dict(py, &self.stepper.report())
     }
 
-    /// Values in one window: 3N(k + 1) for a model looking k points ahead (6N for the
-    /// paper's k = 1).
+    /// Values in one window: 3N · `points`.
     #[getter]
     fn window_len(&self) -> usize {
         self.stepper.window_len()
     }
 
-    /// Future desired points k in the window: the command for t + 1 needs the point t + k.
+    /// Desired points in one window: t … t + k + D, k + D + 1 of them.
+    #[getter]
+    fn points(&self) -> usize {
+        self.stepper.points()
+    }
+
+    /// The model's lookahead k: future points each of its own windows holds after t.
     #[getter]
     fn lookahead(&self) -> usize {
         self.stepper.lookahead()
     }
 
-    /// Values in one command (2N).
+    /// Samples D the stream runs behind the newest point it is given: ⌈lead_s / dt⌉ + 1.
+    #[getter]
+    fn delay(&self) -> usize {
+        self.stepper.delay()
+    }
+
+    /// Values in one command (3N).
     #[getter]
     fn command_len(&self) -> usize {
         self.stepper.command_len()
     }
 }
 
-/// The 6N-element window from the desired samples at t and t + 1 (N values each; a
-/// `ValueError` when their lengths differ).
+/// A numpy shape as Python prints it: `(3, 7)`, `(7,)`.
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [one] => format!("({one},)"),
+        _ => {
+            let dims: Vec<String> = shape.iter().map(usize::to_string).collect();
+            format!("({})", dims.join(", "))
+        }
+    }
+}
+
+/// A (P, N) array's shape and values (row-major), or a `ValueError` naming it and its shape
+/// when it is not 2-D.
+fn points_of(name: &str, a: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    let a = a.as_array();
+    if a.ndim() != 2 {
+        return Err(PyValueError::new_err(format!(
+            "{name} has shape {}; it must be 2-D (P points, N joints)",
+            shape_text(a.shape())
+        )));
+    }
+    Ok((a.shape().to_vec(), a.iter().copied().collect()))
+}
+
+/// The window of P desired points from `pos`, `vel` and `acc`, each (P, N): point-major, for
+/// each point `[θ ×N, θ̇ ×N, θ̈ ×N]`, 3N · P values (a `ValueError` when the shapes differ or
+/// are not 2-D).
 #[pyfunction]
 fn window<'py>(
     py: Python<'py>,
-    pos: PyReadonlyArray1<'py, f64>,
-    vel: PyReadonlyArray1<'py, f64>,
-    acc: PyReadonlyArray1<'py, f64>,
-    pos_next: PyReadonlyArray1<'py, f64>,
-    vel_next: PyReadonlyArray1<'py, f64>,
-    acc_next: PyReadonlyArray1<'py, f64>,
+    pos: PyReadonlyArrayDyn<'py, f64>,
+    vel: PyReadonlyArrayDyn<'py, f64>,
+    acc: PyReadonlyArrayDyn<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let [p, v, a, p1, v1, a1] =
-        [&pos, &vel, &acc, &pos_next, &vel_next, &acc_next].map(|x| x.as_array().to_vec());
-    let names = ["vel", "acc", "pos_next", "vel_next", "acc_next"];
-    if let Some((name, x)) = names
-        .iter()
-        .zip([&v, &a, &p1, &v1, &a1])
-        .find(|(_, x)| x.len() != p.len())
-    {
-        return Err(PyValueError::new_err(format!(
-            "{name} has {} values, pos has {}",
-            x.len(),
-            p.len()
-        )));
+    let (shape, p) = points_of("pos", &pos)?;
+    let (vel_shape, v) = points_of("vel", &vel)?;
+    let (acc_shape, a) = points_of("acc", &acc)?;
+    for (name, other) in [("vel", &vel_shape), ("acc", &acc_shape)] {
+        if *other != shape {
+            return Err(PyValueError::new_err(format!(
+                "{name} has shape {}, pos has {}; they must be equal",
+                shape_text(other),
+                shape_text(&shape)
+            )));
+        }
     }
-    let mut w = vec![0.0; 6 * p.len()];
-    let now = Sample {
-        pos: &p,
-        vel: &v,
-        acc: &a,
-    };
-    let next = Sample {
-        pos: &p1,
-        vel: &v1,
-        acc: &a1,
-    };
-    fill_window(&[now, next], &mut w).map_err(fault_err)?;
+    let n = shape[1];
+    let samples: Vec<Sample> = (0..shape[0])
+        .map(|i| {
+            let rows = i * n..(i + 1) * n;
+            Sample {
+                pos: &p[rows.clone()],
+                vel: &v[rows.clone()],
+                acc: &a[rows],
+            }
+        })
+        .collect();
+    let mut w = vec![0.0; 3 * p.len()];
+    fill_window(&samples, &mut w).map_err(fault_err)?;
     Ok(w.into_pyarray(py))
 }
 

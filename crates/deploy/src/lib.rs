@@ -41,4 +41,6 @@ pub use net::{Net, StepFault, Workspace};
 pub use norm::Norm;
 pub use params::{Param, Params};
 pub use record::GoalBlend;
-pub use stream::{clamp_command, fill_window, velocity_bounds, Clamped, Sample, Stepper};
+pub use stream::{
+    clamp_command, fill_window, fill_window_rows, velocity_bounds, Clamped, Sample, Stepper,
+};

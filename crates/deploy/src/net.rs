@@ -903,7 +903,7 @@ pub enum StepFault {
     Points {
         /// Points given.
         got: usize,
-        /// Values in the window (3N(k + 1)).
+        /// Values in the window (3N per point).
         values: usize,
     },
     /// A sample handed to [`crate::stream::fill_window`] has the wrong number of joints.

@@ -83,6 +83,36 @@ pub fn fill_window(points: &[Sample], window: &mut [f64]) -> Result<(), StepFaul
     Ok(())
 }
 
+/// Writes the window of [`fill_window`] from `pos`, `vel` and `acc`, each P × `joints`
+/// values row-major (the desired points t … t + P − 1), for callers that keep their points in
+/// arrays (the C ABI). Allocates nothing.
+pub fn fill_window_rows(
+    joints: usize,
+    pos: &[f64],
+    vel: &[f64],
+    acc: &[f64],
+    window: &mut [f64],
+) -> Result<(), StepFault> {
+    let values = window.len() / 3;
+    let whole = joints > 0 && window.len().is_multiple_of(3 * joints);
+    let bad = [pos, vel, acc]
+        .into_iter()
+        .find(|p| p.len() != values || !whole);
+    if let Some(bad) = bad {
+        return Err(StepFault::Points {
+            got: bad.len() / joints.max(1),
+            values: window.len(),
+        });
+    }
+    for (p, point) in window.chunks_exact_mut(3 * joints).enumerate() {
+        let rows = p * joints..(p + 1) * joints;
+        for (part, src) in point.chunks_exact_mut(joints).zip([pos, vel, acc]) {
+            part.copy_from_slice(&src[rows.clone()]);
+        }
+    }
+    Ok(())
+}
+
 /// The velocities (rad/s) a command at position `pos` (rad) may carry under `limit`: ±velocity,
 /// narrowed to 0 on the side that points further out of a bound the position sits on (or lies
 /// beyond). The one rule of [`clamp_command`] and [`crate::check_limits`].
@@ -494,6 +524,23 @@ impl Stepper {
         }
         let mut window = std::mem::take(&mut self.window);
         let result = fill_window(points, &mut window).and_then(|()| self.step(&window, cmd));
+        self.window = window;
+        result
+    }
+
+    /// [`Stepper::step`] from `pos`, `vel` and `acc`: the desired points t … t + k + D
+    /// ([`Stepper::points`]), N values each, row-major ([`fill_window_rows`]).
+    pub fn step_rows(
+        &mut self,
+        pos: &[f64],
+        vel: &[f64],
+        acc: &[f64],
+        cmd: &mut [f64],
+    ) -> Result<Clamped, StepFault> {
+        let n = self.limits.len();
+        let mut window = std::mem::take(&mut self.window);
+        let result =
+            fill_window_rows(n, pos, vel, acc, &mut window).and_then(|()| self.step(&window, cmd));
         self.window = window;
         result
     }

@@ -10,10 +10,11 @@
 //!   model's dt) into command positions and velocities, with the same filter, goal blend and
 //!   joint limits as the `foresight feedforward` command, or raw.
 //! - Streaming: [`fs_stepper_new`] gives a stepper owning a copy of the network;
-//!   [`fs_stepper_step`] (a window of 3N(k + 1) values, 6N for the paper's lookahead k = 1)
-//!   or [`fs_stepper_step_samples`] (the desired samples at t and t + 1; k = 1 models only,
-//!   others refuse it with `FS_ERR_SIZE`) writes the clamped command for t + 1; [`fs_stepper_reset`] starts a new
-//!   trajectory; [`fs_stepper_free`] releases it. A step allocates nothing, takes no lock and
+//!   [`fs_stepper_step`] (a window of [`fs_stepper_points`] desired points, 3N values each) or
+//!   [`fs_stepper_step_points`] (the same points as row-major arrays) writes the clamped
+//!   command for t + 1 (positions, velocities, accelerations), feed-forward's without its
+//!   filter; [`fs_stepper_reset`] starts a new trajectory and [`fs_stepper_set_end`] says where
+//!   it ends (for the goal blend); [`fs_stepper_free`] releases it. A step allocates nothing, takes no lock and
 //!   does not unwind into C, on success and on failure alike (tested with a counting
 //!   allocator), so it may run in a real-time thread.
 //!
@@ -27,9 +28,7 @@
 //! would otherwise be built for every crate that links `deploy` (the trainer, the evaluation,
 //! the CLI), and `deploy` itself stays free of `unsafe`.
 
-use deploy::{
-    feedforward, feedforward_raw, DeployError, ModelFile, Net, Sample, StepFault, Stepper,
-};
+use deploy::{feedforward, feedforward_raw, DeployError, ModelFile, Net, StepFault, Stepper};
 use nalgebra::DMatrix;
 use std::cell::{Cell, RefCell};
 use std::ffi::{c_char, CStr, CString};
@@ -118,6 +117,7 @@ fn fault_code(f: StepFault) -> i32 {
             FS_ERR_SIZE
         }
         StepFault::NonFinite { .. } => FS_ERR_NON_FINITE,
+        StepFault::End { .. } => FS_ERR_INVALID,
     }
 }
 
@@ -439,13 +439,28 @@ pub unsafe extern "C" fn fs_stepper_new(model: *const FsModel, out: *mut *mut Fs
     })
 }
 
-/// One tick: the window at t (`window_len` = 3N(k + 1) values for a model looking k points
-/// ahead: θ, θ̇, θ̈ at t, t + 1, …, t + k, N joints each, a point past the trajectory's end
-/// repeating its final point; rad, rad/s, rad/s²; 6N for the paper's k = 1) → the command for t + 1 in `cmd`
-/// (`cmd_len` = 2N values: positions (rad), then velocities (rad/s)), clamped into the joint
-/// limits; `*clamped` (when not NULL) receives the number of values clamped. No Savitzky–Golay
-/// filter (it would need future samples) and no goal blend: after the last point, hold the
-/// desired goal. Real-time safe: no allocation, no lock, no panic.
+/// Desired points one stepper window holds (0 for NULL): t … t + k + D, where k is the model's
+/// lookahead and D = ceil(lead / dt) + 1 the samples the stream runs behind its newest point
+/// (for the correction lead and the matching acceleration). A window is 3N values per point.
+///
+/// # Safety
+/// `stepper` is NULL or a live stepper.
+#[no_mangle]
+pub unsafe extern "C" fn fs_stepper_points(stepper: *const FsStepper) -> usize {
+    // SAFETY: the contract.
+    unsafe { stepper.as_ref() }.map_or(0, |s| s.stepper.points())
+}
+
+/// One tick: the window at t (`window_len` = 3N · `fs_stepper_points` values: θ, θ̇, θ̈ of
+/// the desired points t, t + 1, …, N joints each, a point past the trajectory's end
+/// repeating its final point; rad, rad/s, rad/s²; a caller that keeps each desired point as
+/// 3N contiguous values passes a slice of its buffer) → the command for t + 1 in `cmd`
+/// (`cmd_len` = 3N values: positions (rad), velocities (rad/s), accelerations (rad/s²)),
+/// clamped into the joint limits; `*clamped` (when not NULL) receives the number of values
+/// clamped. The command is feed-forward's without its Savitzky–Golay filter: the correction
+/// led, the acceleration matched and, once `fs_stepper_set_end` has told where the trajectory
+/// ends, blended onto the goal (without it, hold the desired goal after the last point).
+/// Real-time safe: no allocation, no lock, no panic.
 ///
 /// # Safety
 /// `stepper` is NULL or a live stepper used by this thread alone; `window` is NULL or holds
@@ -479,24 +494,21 @@ pub unsafe extern "C" fn fs_stepper_step(
     })
 }
 
-/// `fs_stepper_step` from the desired samples at t (`pos`, `vel`, `acc`) and t + 1
-/// (`pos_next`, `vel_next`, `acc_next`), `joints` = N values each, for a model with the paper's
-/// lookahead k = 1 (a model looking further ahead needs more points: `FS_ERR_SIZE`; use
-/// `fs_stepper_step`). Real-time safe.
+/// `fs_stepper_step` from the desired points t … t + `points` − 1 (`points` =
+/// `fs_stepper_points`) given as three row-major `points` × `joints` buffers of positions,
+/// velocities and accelerations (a wrong count is `FS_ERR_SIZE`). Real-time safe.
 ///
 /// # Safety
-/// As `fs_stepper_step`; each sample pointer is NULL or holds `joints` values.
+/// As `fs_stepper_step`; `pos`, `vel` and `acc` are NULL or hold `points` × `joints` values.
 #[no_mangle]
 #[allow(clippy::too_many_arguments)]
-pub unsafe extern "C" fn fs_stepper_step_samples(
+pub unsafe extern "C" fn fs_stepper_step_points(
     stepper: *mut FsStepper,
+    points: usize,
     joints: usize,
     pos: *const f64,
     vel: *const f64,
     acc: *const f64,
-    pos_next: *const f64,
-    vel_next: *const f64,
-    acc_next: *const f64,
     cmd: *mut f64,
     cmd_len: usize,
     clamped: *mut usize,
@@ -504,32 +516,57 @@ pub unsafe extern "C" fn fs_stepper_step_samples(
     boundary(|| {
         // SAFETY: the contract.
         let s = unsafe { get_mut(stepper, "stepper") }?;
-        // SAFETY: the contract: `joints` values each.
-        let (now, next) = unsafe {
+        if joints != s.stepper.limits().len() {
+            return Err(Failure::Fault(StepFault::Joints {
+                got: joints,
+                need: s.stepper.limits().len(),
+            }));
+        }
+        if points != s.stepper.points() {
+            return Err(Failure::Fault(StepFault::Points {
+                got: points,
+                values: s.stepper.window_len(),
+            }));
+        }
+        let values = points * joints;
+        // SAFETY: the contract: `points` × `joints` values each.
+        let (p, v, a) = unsafe {
             (
-                Sample {
-                    pos: slice(pos, joints, "pos")?,
-                    vel: slice(vel, joints, "vel")?,
-                    acc: slice(acc, joints, "acc")?,
-                },
-                Sample {
-                    pos: slice(pos_next, joints, "pos_next")?,
-                    vel: slice(vel_next, joints, "vel_next")?,
-                    acc: slice(acc_next, joints, "acc_next")?,
-                },
+                slice(pos, values, "pos")?,
+                slice(vel, values, "vel")?,
+                slice(acc, values, "acc")?,
             )
         };
         // SAFETY: the contract.
         let c = unsafe { slice_mut(cmd, cmd_len, "cmd") }?;
-        let n = s
-            .stepper
-            .step_samples(&[now, next], c)
-            .map_err(Failure::Fault)?;
+        let n = s.stepper.step_rows(p, v, a, c).map_err(Failure::Fault)?;
         // SAFETY: the contract.
         if let Some(out) = unsafe { clamped.as_mut() } {
             *out = n.total();
         }
         Ok(())
+    })
+}
+
+/// Tells the stepper where its trajectory ends: `t_len` points (at least 2), whose final
+/// deceleration lasts `decel_s` seconds (from the last point where the joint speed stops
+/// falling towards the end). The commands are then blended onto the goal by the model file's
+/// rule, as `fs_feedforward` does. Call it after `fs_stepper_reset` and before the blend would
+/// start; a late call, a `t_len` below 2 or a `decel_s` that is not finite and ≥ 0 is
+/// `FS_ERR_INVALID` and leaves the stepper as it was. Real-time safe.
+///
+/// # Safety
+/// `stepper` is NULL or a live stepper used by this thread alone.
+#[no_mangle]
+pub unsafe extern "C" fn fs_stepper_set_end(
+    stepper: *mut FsStepper,
+    t_len: usize,
+    decel_s: f64,
+) -> i32 {
+    boundary(|| {
+        // SAFETY: the contract.
+        let s = unsafe { get_mut(stepper, "stepper") }?;
+        s.stepper.set_end(t_len, decel_s).map_err(Failure::Fault)
     })
 }
 

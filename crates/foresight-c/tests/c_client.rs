@@ -45,11 +45,21 @@ fn data(d: &Trajectory, tame: &Trajectory, m: &deploy::ModelFile) -> Vec<u8> {
     let swung = commands_raw(&net, &mut net.workspace(), d).unwrap();
     assert!(deploy::check_limits(&swung, &m.robot.limits).is_err());
     let mut stepper = Stepper::from_model(m).unwrap();
+    let decel = deploy::GoalBlend::decel_s(d);
+    stepper.set_end(d.len(), decel).unwrap();
     let (mut steps, mut clamped) = (Vec::new(), 0);
-    let mut w = vec![0.0; 42];
+    let mut w = vec![0.0; stepper.window_len()];
     for t in 0..d.len() - 1 {
-        window(&d.pos, &d.vel, &d.acc, d.len(), t, 1, &mut w);
-        let mut cmd = [0.0; 14];
+        window(
+            &d.pos,
+            &d.vel,
+            &d.acc,
+            d.len(),
+            t,
+            stepper.points() - 1,
+            &mut w,
+        );
+        let mut cmd = [0.0; 21];
         clamped += stepper.step(&w, &mut cmd).unwrap().total();
         steps.extend_from_slice(&cmd);
     }
@@ -73,6 +83,7 @@ fn data(d: &Trajectory, tame: &Trajectory, m: &deploy::ModelFile) -> Vec<u8> {
         rows(&raw.vel),
         steps,
         vec![clamped as f64],
+        vec![decel, stepper.points() as f64],
     ];
     for v in values.iter().flatten() {
         out.extend_from_slice(&v.to_ne_bytes());
@@ -83,7 +94,11 @@ fn data(d: &Trajectory, tame: &Trajectory, m: &deploy::ModelFile) -> Vec<u8> {
 #[test]
 fn a_c_program_gets_the_rust_numbers() {
     let dir = tempfile::tempdir().unwrap();
-    let model = testing::model(Arch::FinDwh, 7, 2);
+    // A lead of 1.25 samples: the stream runs 3 samples behind its newest point.
+    let model = deploy::ModelFile {
+        lead_s: 0.0625,
+        ..testing::model(Arch::FinDwh, 7, 2)
+    };
     let (model_path, fin_path, data_path) = (
         dir.path().join("fin_dwh.safetensors"),
         dir.path().join("fin.safetensors"),

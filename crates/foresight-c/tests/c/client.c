@@ -7,8 +7,8 @@
  * DATA: uint64 T, uint64 N, then doubles: pos, vel, acc (T x N each), feed-forward cmd_pos,
  * cmd_vel, cmd_acc (T x N each), its clamp count, a second desired pos, vel, acc inside the
  * joint limits and its raw cmd_pos, raw cmd_vel (T x N each; the raw cmd_acc is the desired
- * acc), the streamed commands ((T - 1) x 2N),
- * their clamp count. The first trajectory swings past the limits: its raw commands are
+ * acc), the streamed commands ((T - 1) x 3N, with the end set), their clamp count, the first
+ * trajectory's final deceleration (s) and the points of one stream window. The first trajectory swings past the limits: its raw commands are
  * refused. */
 
 #include "foresight.h"
@@ -66,7 +66,8 @@ int main(int argc, char **argv) {
     double *ff_clamped = take(f, 1);
     double *tame_pos = take(f, tn), *tame_vel = take(f, tn), *tame_acc = take(f, tn);
     double *raw_pos = take(f, tn), *raw_vel = take(f, tn);
-    double *steps = take(f, (t_len - 1) * 2 * n), *step_clamped = take(f, 1);
+    double *steps = take(f, (t_len - 1) * 3 * n), *step_clamped = take(f, 1);
+    double *stream = take(f, 2);
     fclose(f);
 
     FsModel *model = NULL;
@@ -110,42 +111,67 @@ int main(int argc, char **argv) {
                   FS_ERR_NULL && says("argument `cmd_acc` is NULL"),
           "NULL acceleration output");
 
-    /* Streaming: pass 0 by windows, pass 1 by samples; both from rest. */
+    /* Streaming: pass 0 by windows, pass 1 by points; both from rest, with the end set. */
     FsStepper *stepper = NULL;
     CHECK(fs_stepper_new(model, &stepper) == FS_OK, "stepper");
     if (!stepper) return 1;
-    double *window = malloc(6 * n * sizeof(double)), *cmd = malloc(2 * n * sizeof(double));
+    size_t points = fs_stepper_points(stepper), wl = 3 * n * points;
+    CHECK((double)points == stream[1] && points == 5, "points of a window");
+    double *window = malloc(wl * sizeof(double)), *cmd = malloc(3 * n * sizeof(double));
+    double *rows = malloc(3 * points * n * sizeof(double));
     for (int pass = 0; pass < 2; pass++) {
         fs_stepper_reset(stepper);
+        CHECK(fs_stepper_set_end(stepper, t_len, stream[0]) == FS_OK, "set the end");
         size_t total = 0, c = 0;
         int all_same = 1;
         for (size_t t = 0; t + 1 < t_len; t++) {
-            const double *parts[6] = {pos + t * n,       vel + t * n,       acc + t * n,
-                                      pos + (t + 1) * n, vel + (t + 1) * n, acc + (t + 1) * n};
+            /* The points t ... t + points - 1, the final point repeated past the end. */
+            for (size_t p = 0; p < points; p++) {
+                size_t row = t + p < t_len ? t + p : t_len - 1;
+                const double *parts[3] = {pos + row * n, vel + row * n, acc + row * n};
+                for (int k = 0; k < 3; k++) {
+                    memcpy(window + (3 * p + k) * n, parts[k], n * sizeof(double));
+                    memcpy(rows + (k * points + p) * n, parts[k], n * sizeof(double));
+                }
+            }
             int rc;
             if (pass == 0) {
-                for (int k = 0; k < 6; k++) memcpy(window + k * n, parts[k], n * sizeof(double));
-                rc = fs_stepper_step(stepper, window, 6 * n, cmd, 2 * n, &c);
+                rc = fs_stepper_step(stepper, window, wl, cmd, 3 * n, &c);
             } else {
-                rc = fs_stepper_step_samples(stepper, n, parts[0], parts[1], parts[2], parts[3],
-                                             parts[4], parts[5], cmd, 2 * n, &c);
+                rc = fs_stepper_step_points(stepper, points, n, rows, rows + points * n,
+                                            rows + 2 * points * n, cmd, 3 * n, &c);
             }
-            all_same &= rc == FS_OK && same(cmd, steps + t * 2 * n, 2 * n);
+            all_same &= rc == FS_OK && same(cmd, steps + t * 3 * n, 3 * n);
             total += c;
         }
-        CHECK(all_same, pass == 0 ? "streamed commands by window" : "streamed commands by samples");
+        CHECK(all_same, pass == 0 ? "streamed commands by window" : "streamed commands by points");
         CHECK((double)total == step_clamped[0], "streamed clamp count");
     }
+    CHECK(fs_stepper_set_end(stepper, t_len, stream[0]) == FS_ERR_INVALID &&
+              says("too late"),
+          "an end set too late");
+    fs_stepper_reset(stepper);
+    CHECK(fs_stepper_set_end(stepper, 1, 0.5) == FS_ERR_INVALID && says("fewer than 2 points"),
+          "an end of one point");
+    CHECK(fs_stepper_set_end(stepper, t_len, NAN) == FS_ERR_INVALID, "a NaN deceleration");
+    CHECK(fs_stepper_set_end(NULL, t_len, 0.5) == FS_ERR_NULL, "a NULL stepper's end");
+    CHECK(fs_stepper_points(NULL) == 0, "a NULL stepper's points");
 
     /* Faults of a step: each named, none fatal. */
     window[3] = NAN;
-    CHECK(fs_stepper_step(stepper, window, 6 * n, cmd, 2 * n, NULL) == FS_ERR_NON_FINITE &&
+    CHECK(fs_stepper_step(stepper, window, wl, cmd, 3 * n, NULL) == FS_ERR_NON_FINITE &&
               says("non-finite value in input window at row 0, column 3"),
           "a NaN in the window");
-    CHECK(fs_stepper_step(stepper, window, 6 * n - 1, cmd, 2 * n, NULL) == FS_ERR_SIZE &&
-              says("window of 41 and output of 14 values; the model needs 42 and 14"),
+    CHECK(fs_stepper_step(stepper, window, wl - 1, cmd, 3 * n, NULL) == FS_ERR_SIZE &&
+              says("window of 104 and output of 21 values; the model needs 105 and 21"),
           "a short window");
-    CHECK(fs_stepper_step(NULL, window, 6 * n, cmd, 2 * n, NULL) == FS_ERR_NULL &&
+    CHECK(fs_stepper_step_points(stepper, points - 1, n, rows, rows, rows, cmd, 3 * n, NULL) ==
+                  FS_ERR_SIZE && says("4 desired points do not fill a window of 105 values"),
+          "too few points");
+    CHECK(fs_stepper_step_points(stepper, points, n - 1, rows, rows, rows, cmd, 3 * n, NULL) ==
+                  FS_ERR_SIZE && says("the model has 7 joints"),
+          "too few joints");
+    CHECK(fs_stepper_step(NULL, window, wl, cmd, 3 * n, NULL) == FS_ERR_NULL &&
               says("argument `stepper` is NULL"),
           "a NULL stepper");
 
@@ -173,7 +199,7 @@ int main(int argc, char **argv) {
     printf("c client: %d passed, %d failed\n", checks - failures, failures);
     free(pos), free(vel), free(acc), free(ff_pos), free(ff_vel), free(ff_acc), free(ff_clamped);
     free(tame_pos), free(tame_vel), free(tame_acc), free(raw_pos), free(raw_vel);
-    free(steps), free(step_clamped);
+    free(steps), free(step_clamped), free(stream), free(rows);
     free(cmd_pos), free(cmd_vel), free(cmd_acc), free(window), free(cmd);
     return failures == 0 ? 0 : 1;
 }
