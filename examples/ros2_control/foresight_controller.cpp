@@ -6,12 +6,16 @@
 // handling to your stack. Build libforesight_c with `cargo build --release -p foresight-c`.
 //
 // What it does: it takes a trajectory_msgs/JointTrajectory on ~/joint_trajectory, samples it
-// at the model's dt (0.05 s for the paper's models) and, once per dt, hands the desired
-// samples at t and t + dt to fs_stepper_step_samples, which returns the command for t + dt,
+// at the model's dt (0.05 s for the paper's models), tells the stepper where it ends
+// (fs_stepper_set_end: its length and final deceleration, so the commands blend onto the goal)
+// and, once per dt, hands the desired points t ... t + fs_stepper_points - 1 to
+// fs_stepper_step, which returns the command for t + dt: feed-forward's without its smoothing
+// filter (the correction led by the model's lead, the acceleration matched, the goal blend),
 // already clamped into the joint limits of the model file. Between two model ticks the command
-// is interpolated linearly. fs_stepper_step_samples does not allocate, lock or throw, so it is
-// safe in update(); everything that allocates (loading, fs_stepper_new) happens in
-// on_configure / on_activate.
+// is interpolated linearly. fs_stepper_step does not allocate, lock or throw, so it is safe in
+// update(); everything that allocates (loading, fs_stepper_new) happens in on_configure /
+// on_activate. (A controller that gets whole trajectories could as well call fs_feedforward
+// once per message, outside the real-time loop, and play its commands back.)
 
 #include <foresight.h>
 
@@ -53,9 +57,8 @@ public:
     dt_ = fs_model_dt(model);
     joints_.clear();
     for (size_t j = 0; j < n_; ++j) joints_.emplace_back(fs_model_joint_name(model, j));
-    cmd_.assign(2 * n_, 0.0);
-    prev_.assign(2 * n_, 0.0);
-    now_.assign(3 * n_, 0.0);
+    cmd_.assign(3 * n_, 0.0);  // positions, velocities, accelerations (the last unused here)
+    prev_.assign(3 * n_, 0.0);
     next_.assign(3 * n_, 0.0);
     sub_ = get_node()->create_subscription<JointTrajectory>(
         "~/joint_trajectory", rclcpp::SystemDefaultsQoS(),
@@ -83,6 +86,8 @@ public:
       return CallbackReturn::ERROR;
     }
     stepper_.reset(stepper);
+    points_ = fs_stepper_points(stepper);  // k + D + 1: the lookahead and the stream's delay
+    window_.assign(3 * n_ * points_, 0.0);
     return CallbackReturn::SUCCESS;
   }
 
@@ -98,27 +103,29 @@ public:
       elapsed_ = 0.0;
       tick_ = -1;
       fs_stepper_reset(stepper_.get());
+      if (!traj_->points.empty()) {
+        t_len_ = static_cast<size_t>(std::floor(seconds(traj_->points.back().time_from_start) / dt_)) + 1;
+        // Refused only for a one-point trajectory: the stream then holds it without a blend.
+        fs_stepper_set_end(stepper_.get(), t_len_, final_deceleration());
+      }
     }
     if (!traj_ || traj_->points.empty()) return controller_interface::return_type::OK;
     elapsed_ += period.seconds();
     const long tick = static_cast<long>(std::floor(elapsed_ / dt_));
-    const double end = seconds(traj_->points.back().time_from_start);
     while (tick_ < tick) {  // one model step per dt, possibly several after a late cycle
       ++tick_;
       prev_ = cmd_;
-      if ((tick_ + 1) * dt_ > end) {  // past the end: hold the desired goal (module docs)
-        sample(end, next_.data());
-        std::copy(next_.begin(), next_.begin() + 2 * n_, cmd_.begin());
-        continue;
+      // The desired points tick_ ... tick_ + points_ - 1, the final point repeated past the end;
+      // past the end the stepper sends the goal itself.
+      for (size_t p = 0; p < points_; ++p) {
+        const size_t k = std::min(static_cast<size_t>(tick_) + p, t_len_ - 1);
+        sample(static_cast<double>(k) * dt_, &window_[3 * n_ * p]);
       }
-      sample(tick_ * dt_, now_.data());
-      sample((tick_ + 1) * dt_, next_.data());
       size_t clamped = 0;
-      const int rc = fs_stepper_step_samples(stepper_.get(), n_, &now_[0], &now_[n_], &now_[2 * n_],
-                                             &next_[0], &next_[n_], &next_[2 * n_], cmd_.data(),
-                                             cmd_.size(), &clamped);
+      const int rc = fs_stepper_step(stepper_.get(), window_.data(), window_.size(), cmd_.data(),
+                                     cmd_.size(), &clamped);
       if (rc != FS_OK) {  // a NaN in the plan: send the plan itself for this tick
-        std::copy(next_.begin(), next_.begin() + 2 * n_, cmd_.begin());
+        std::copy(window_.begin() + 3 * n_, window_.begin() + 6 * n_, cmd_.begin());
       }
     }
     const double s = std::clamp(elapsed_ / dt_ - tick, 0.0, 1.0);
@@ -131,6 +138,20 @@ public:
 
 private:
   static double seconds(const builtin_interfaces::msg::Duration &d) { return d.sec + 1e-9 * d.nanosec; }
+
+  // Seconds from the last sample where the desired joint speed stops falling towards the end,
+  // to the end (the final deceleration fs_stepper_set_end asks for).
+  double final_deceleration() {
+    auto speed = [this](size_t k) {
+      sample(static_cast<double>(k) * dt_, next_.data());
+      double s2 = 0.0;
+      for (size_t j = 0; j < n_; ++j) s2 += next_[n_ + j] * next_[n_ + j];
+      return std::sqrt(s2);
+    };
+    size_t peak = t_len_ - 1;
+    while (peak > 0 && speed(peak - 1) >= speed(peak)) --peak;
+    return static_cast<double>(t_len_ - 1 - peak) * dt_;
+  }
 
   // Desired position, velocity, acceleration of every model joint at time t (s), linearly
   // interpolated between the message's points (assumes the message lists the model's joints in
@@ -159,8 +180,9 @@ private:
   size_t n_ = 0;
   double dt_ = 0.05, elapsed_ = 0.0;
   long tick_ = -1;
+  size_t t_len_ = 1, points_ = 0;
   std::vector<std::string> joints_;
-  std::vector<double> cmd_, prev_, now_, next_;
+  std::vector<double> cmd_, prev_, next_, window_;
   realtime_tools::RealtimeBuffer<std::shared_ptr<JointTrajectory>> pending_;
   std::shared_ptr<JointTrajectory> traj_;
   rclcpp::Subscription<JointTrajectory>::SharedPtr sub_;

@@ -1,8 +1,9 @@
 """Python call overhead of the foresight package against the native calls it wraps.
 
 Usage: python overhead.py MODEL  (a FIN-DWH model file over 7 joints). Prints medians of
-``Model.feedforward`` on one 80-point trajectory and of one ``Stream.step`` (with the window
-built by ``foresight.window`` and without), to put beside the native numbers of
+``Model.feedforward`` on one 80-point trajectory and of one ``Stream.step`` (told the end with
+``set_end``; with the window of ``Stream.points`` points built by ``foresight.window`` and
+without), to put beside the native numbers of
 ``cargo bench -p deploy`` run on the same model (``FORESIGHT_BENCH_MODEL=MODEL``).
 """
 
@@ -34,20 +35,24 @@ def main():
     ff, _ = median_us(lambda: model.feedforward(pos, vel, acc), 3000)
     print(f"Model.feedforward, one 80-point trajectory: median {ff:.1f} µs")
     s = model.stream()
-    wins = [foresight.window(pos[k], vel[k], acc[k], pos[k + 1], vel[k + 1], acc[k + 1]) for k in range(79)]
+    # The window at t: the desired points t … t + points − 1, the final point repeated.
+    rows = [np.minimum(np.arange(k, k + s.points), 79) for k in range(79)]
+    wins = [foresight.window(pos[r], vel[r], acc[r]) for r in rows]
     k = [0]
 
     def step():
         if k[0] % 79 == 0:
             s.reset()
+            s.set_end(80, 1.0)
         s.step(wins[k[0] % 79])
         k[0] += 1
 
     med, p999 = median_us(step, 200_000)
-    print(f"Stream.step, one window: median {med:.2f} µs, p99.9 {p999:.2f} µs")
-    med, _ = median_us(lambda: s.step(foresight.window(pos[3], vel[3], acc[3], pos[4], vel[4], acc[4])), 100_000)
+    print(f"Stream.step, one window of {s.points} points: median {med:.2f} µs, p99.9 {p999:.2f} µs")
+    r = rows[3]
+    s.reset()
+    med, _ = median_us(lambda: s.step(foresight.window(pos[r], vel[r], acc[r])), 100_000)
     print(f"foresight.window + Stream.step: median {med:.2f} µs")
-
 
 if __name__ == "__main__":
     main()

@@ -174,46 +174,228 @@ def test_bad_arrays_are_value_errors(model_path):
         m.feedforward(bad, vel, acc)
 
 
-def test_a_stream_gives_the_raw_commands_clamped_and_restarts(model_path):
-    m = foresight.Model(model_path)
-    pos, vel, acc = desired()
+# The stream: Model.stream against a numpy reference written out from the documented rules.
+
+LEAD_S = 0.0625  # 1.25 samples at 0.05 s: the lead interpolates between two corrections
+
+
+@pytest.fixture(scope="module")
+def led_model(cli, model_path, tmp_path_factory):
+    """The session's model with a fractional lead set (`foresight tune --set`)."""
+    path = tmp_path_factory.mktemp("led") / "led.safetensors"
+    run(cli, "tune", "--model", model_path, "--set", LEAD_S, "--out", path)
+    return path
+
+
+def stopping(t_len=81, dt=0.05):
+    """A point-to-point motion (minimum jerk) of Baxter's left arm ending at rest, whose joint
+    speed peaks once, in the middle (sample 40), so its final deceleration lasts 2 s."""
+    q0 = np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0])
+    dq = np.array([0.4, 0.3, -0.4, 0.5, 0.4, -0.4, 0.5])
+    duration = (t_len - 1) * dt
+    tau = (np.arange(t_len) * dt / duration)[:, None]
+    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+    ds = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / duration
+    dds = (60 * tau - 180 * tau**2 + 120 * tau**3) / duration**2
+    return q0 + dq * s, dq * ds, dq * dds
+
+
+def decel_s(vel, dt):
+    """The final deceleration (s): walking back from the last sample while the joint speed
+    (norm of θ̇ over the joints) does not decrease backwards."""
+    speed = np.linalg.norm(vel, axis=1)
+    peak = len(vel) - 1
+    while peak > 0 and speed[peak - 1] >= speed[peak]:
+        peak -= 1
+    return (len(vel) - 1 - peak) * dt
+
+
+def stream_reference(m, pos, vel, acc, decel=None):
+    """The commands a stream should send for rows 0 … T − 1, from the model's raw commands
+    (`feedforward(raw=True)`), in numpy: (a) the correction advanced by lead_s, (b) the goal
+    blend (skipped for decel=None), (c) the matching acceleration, (d) the limit clamp.
+    Returns (pos, vel, acc) and the clamp counts per joint of rows 1 … T − 1."""
+    t_len, dt = len(pos), m.dt
     raw_p, raw_v, _, _ = m.feedforward(pos, vel, acc, raw=True)
+    lead = m.lead_s / dt
+    cmd = []
+    for raw, d in ((raw_p, pos), (raw_v, vel)):
+        c = raw - d
+        out = raw.copy()
+        for t in range(1, t_len):
+            x = min(t + lead, t_len - 1)
+            i0 = int(np.floor(x))
+            f = x - i0
+            i1 = min(i0 + 1, t_len - 1)
+            out[t] = d[t] + (1 - f) * c[i0] + f * c[i1]
+        cmd.append(out)
+    if decel is not None:
+        gb = m.goal_blend
+        blend_s = np.clip(gb["decel_share"] * max(decel - gb["decel_offset_s"], 0.0), gb["min_s"], gb["max_s"])
+        k = int(np.clip(np.floor(blend_s / dt + 0.5), 1, t_len))  # rounded half away from 0
+        for t in range(t_len - k, t_len):
+            x = (t - (t_len - k) + 1) / k
+            kept = 1 - x * x * (3 - 2 * x)
+            for out, d in zip(cmd, (pos, vel)):
+                out[t] = d[t] + kept * (out[t] - d[t])
+    cp, cv = cmd
+    c = cv - vel
+    rate = np.empty_like(c)
+    rate[1:-1] = (c[2:] - c[:-2]) / (2 * dt)
+    rate[0] = (c[1] - c[0]) / dt
+    rate[-1] = (c[-1] - c[-2]) / dt
+    ca = acc + rate
+    lo, hi, vmax = (np.array([lim[k] for lim in m.limits]) for k in ("lower", "upper", "velocity"))
+    amax = np.array([np.inf if lim["acceleration"] is None else lim["acceleration"] for lim in m.limits])
+    p = np.clip(cp, lo, hi)
+    v = np.clip(cv, np.where(cp <= lo, 0.0, -vmax), np.where(cp >= hi, 0.0, vmax))
+    a = np.clip(ca, -amax, amax)
+    counts = {
+        f"{k}_clamped": list((x[1:] != y[1:]).sum(axis=0)) for k, x, y in (("pos", p, cp), ("vel", v, cv), ("acc", a, ca))
+    }
+    return p, v, a, counts
+
+
+def run_stream(s, pos, vel, acc, ticks):
+    """The commands for t + 1 of the ticks t (a range, continuing the stream's count): each
+    window the desired points t … t + points − 1, the final point repeated past the end; rows
+    of 3N values."""
+    rows = [np.minimum(np.arange(t, t + s.points), len(pos) - 1) for t in ticks]
+    return np.array([s.step(foresight.window(pos[r], vel[r], acc[r])) for r in rows])
+
+
+def test_a_streams_sizes_follow_the_lead(model_path, led_model):
+    m0, m1 = foresight.Model(model_path), foresight.Model(led_model)
+    assert (m0.lead_s, m1.lead_s) == (0.0, LEAD_S)
+    # tune --set leaves the blend: the arm's rule (Baxter's, unless the default changes).
+    gb = m1.goal_blend
+    assert gb == m0.goal_blend and set(gb) == {"decel_share", "decel_offset_s", "min_s", "max_s"}
+    assert 0 <= gb["min_s"] <= gb["max_s"] and gb["decel_share"] >= 0 and gb["decel_offset_s"] >= 0
+    s0, s1 = m0.stream(), m1.stream()
+    # k = 1; D = ceil(lead / dt) + 1: 1 without a lead, 3 with 1.25 samples.
+    assert (s0.lookahead, s0.delay, s0.points, s0.window_len, s0.command_len) == (1, 1, 3, 63, 21)
+    assert (s1.lookahead, s1.delay, s1.points, s1.window_len, s1.command_len) == (1, 3, 5, 105, 21)
+
+
+@pytest.mark.parametrize("led", [True, False], ids=["lead 1.25 samples", "no lead"])
+def test_a_stream_sends_the_reference_commands_and_holds_the_goal(model_path, led_model, led):
+    """With set_end, the stream's commands for t + 1 = 1 … T − 1 are the numpy reference's
+    (the model's raw commands led, blended onto the goal, given the matching acceleration and
+    clamped), to 1e-12: bit equality is not expected, numpy may order the arithmetic differently.
+    After the end, it sends the final desired point itself."""
+    m = foresight.Model(led_model if led else model_path)
+    pos, vel, acc = stopping()
+    t_len, n = pos.shape
+    decel = decel_s(vel, m.dt)
+    assert decel == pytest.approx(2.0)
+    ref_p, ref_v, ref_a, counts = stream_reference(m, pos, vel, acc, decel)
     s = m.stream()
-    assert (s.window_len, s.command_len, s.lookahead) == (42, 14, 1)
+    s.reset()
+    s.set_end(t_len, decel)
+    got = run_stream(s, pos, vel, acc, range(t_len - 1))
+    assert got.shape == (t_len - 1, 3 * n)
+    for part, ref in zip((got[:, :n], got[:, n : 2 * n], got[:, 2 * n :]), (ref_p, ref_v, ref_a)):
+        assert np.allclose(part, ref[1:], rtol=0, atol=1e-12)
+    r = s.report()
+    assert {k: r[k] for k in counts} == counts and r["filter_window"] == 0 and r["joints"] == m.joints
+    # A real correction, led when the model has a lead, and blended away at the goal.
+    raw_p = m.feedforward(pos, vel, acc, raw=True)[0]
+    assert 1e-4 < np.abs(got[:, :n] - pos[1:]).max() < 0.5
+    assert (np.abs(ref_p[1:40] - raw_p[1:40]).max() > 1e-5) == led
+    assert np.array_equal(got[-1, : 2 * n], np.concatenate([pos[-1], vel[-1]]))  # kept 0 at T − 1
+    # After the end (t + 1 ≥ T): the desired final point, held.
+    held = run_stream(s, pos, vel, acc, range(t_len - 1, t_len + 3))
+    assert np.array_equal(held, np.tile(np.concatenate([pos[-1], vel[-1], acc[-1]]), (4, 1)))
+
+
+def test_a_stream_restarts_after_reset(led_model):
+    """A second pass after reset (and set_end again) sends the same commands; a pass after
+    reset without set_end has no end: the lead-only reference (no goal blend) wherever the
+    lead and the acceleration stay inside the trajectory, and no blend onto the goal."""
+    m = foresight.Model(led_model)
+    pos, vel, acc = stopping()
+    t_len, n = pos.shape
+    decel = decel_s(vel, m.dt)
+    s = m.stream()
+    passes = []
     for _ in range(2):
         s.reset()
-        got = np.array(
-            [s.step(foresight.window(pos[t], vel[t], acc[t], pos[t + 1], vel[t + 1], acc[t + 1])) for t in range(79)]
-        )
-        assert s.report()["total"] == 0  # the motion stays inside Baxter's limits
-        assert np.array_equal(got[:, :7], raw_p[1:]) and np.array_equal(got[:, 7:], raw_v[1:])
+        s.set_end(t_len, decel)
+        passes.append(run_stream(s, pos, vel, acc, range(t_len - 1)))
+    assert np.array_equal(passes[0], passes[1])
+    s.reset()
+    free = run_stream(s, pos, vel, acc, range(t_len - 1))
+    assert s.report()["total"] == 0
+    ref_p, ref_v, ref_a, _ = stream_reference(m, pos, vel, acc)
+    # Rows up to T − 2 − ceil(lead): their lead and next velocity need only points ≤ T − 1.
+    last = t_len - 2 - int(np.ceil(m.lead_s / m.dt))
+    for part, ref in zip((free[:, :n], free[:, n : 2 * n], free[:, 2 * n :]), (ref_p, ref_v, ref_a)):
+        assert np.allclose(part[:last], ref[1 : last + 1], rtol=0, atol=1e-12)
+    assert not np.allclose(free[-1, :n], pos[-1], rtol=0, atol=1e-6)
 
 
-def test_a_stream_clamps_into_the_limits(model_path):
-    m = foresight.Model(model_path)
+def test_a_stream_clamps_into_the_limits(led_model):
+    m = foresight.Model(led_model)
     lo = np.array([lim["lower"] for lim in m.limits])
     pos, vel, acc = desired(amp=0.0)
     pos[:] = lo - 0.2  # below every lower bound, moving further down
     vel[:] = -0.5
     s = m.stream()
-    cmd = s.step(foresight.window(pos[0], vel[0], acc[0], pos[1], vel[1], acc[1]))
-    assert np.array_equal(cmd[:7], lo) and np.all(cmd[7:] == 0.0)
+    rows = np.arange(s.points)
+    cmd = s.step(foresight.window(pos[rows], vel[rows], acc[rows]))
+    assert cmd.shape == (21,)
+    assert np.array_equal(cmd[:7], lo) and np.all(cmd[7:14] == 0.0)
     r = s.report()
-    assert r["pos_clamped"] == [1] * 7 and r["vel_clamped"] == [1] * 7 and r["filter_window"] == 0
+    assert r["pos_clamped"] == [1] * 7 and r["vel_clamped"] == [1] * 7 and r["acc_clamped"] == [0] * 7
+    assert r["filter_window"] == 0 and r["total"] == 14
 
 
-def test_stream_faults_are_value_errors_and_leave_the_state(model_path):
-    m = foresight.Model(model_path)
+def test_stream_faults_are_value_errors_and_leave_the_state(led_model):
+    m = foresight.Model(led_model)
     pos, vel, acc = desired()
-    w = [foresight.window(pos[t], vel[t], acc[t], pos[t + 1], vel[t + 1], acc[t + 1]) for t in range(3)]
     a, b = m.stream(), m.stream()
+    w = [foresight.window(pos[t : t + a.points], vel[t : t + a.points], acc[t : t + a.points]) for t in range(3)]
     bad = w[1].copy()
     bad[4] = np.inf
     a.step(w[0]), b.step(w[0])
     with pytest.raises(ValueError, match=r"non-finite value in input window at row 0, column 4"):
         a.step(bad)
-    with pytest.raises(ValueError, match="window of 41 and output of 14 values"):
+    with pytest.raises(ValueError, match=r"window of 41 and output of 21 values; the model needs 105 and 21"):
         a.step(w[1][:41])
     assert np.array_equal(a.step(w[1]), b.step(w[1]))
-    with pytest.raises(ValueError, match="vel has 7 values, pos has 6"):
-        foresight.window(pos[0][:6], vel[0], acc[0], pos[1], vel[1], acc[1])
+    assert np.array_equal(a.step(w[2]), b.step(w[2]))
+
+
+def test_set_end_refusals_are_value_errors_and_leave_the_state(led_model):
+    m = foresight.Model(led_model)
+    pos, vel, acc = stopping()
+    t_len = len(pos)
+    a, b = m.stream(), m.stream()
+    with pytest.raises(ValueError, match="stream end refused: a trajectory of fewer than 2 points"):
+        a.set_end(1, 1.0)
+    for bad in (np.nan, np.inf, -0.1):
+        with pytest.raises(ValueError, match="stream end refused: the final deceleration must last a finite"):
+            a.set_end(t_len, bad)
+    # T − 2 ticks in, the command for the final point is computed: too late for any blend.
+    run_stream(a, pos, vel, acc, range(t_len - 2)), run_stream(b, pos, vel, acc, range(t_len - 2))
+    with pytest.raises(ValueError, match="stream end refused: too late"):
+        a.set_end(t_len, 2.0)
+    more = range(t_len - 2, t_len + 2)
+    assert np.array_equal(run_stream(a, pos, vel, acc, more), run_stream(b, pos, vel, acc, more))
+
+
+def test_window_lays_out_points_and_refuses_bad_shapes():
+    pos, vel, acc = desired()
+    w = foresight.window(pos[:3], vel[:3], acc[:3])
+    assert np.array_equal(w, np.concatenate([np.concatenate([pos[t], vel[t], acc[t]]) for t in range(3)]))
+    # Views (strided, Fortran order) give the same window.
+    f = [np.asfortranarray(x[:6:2]) for x in (pos, vel, acc)]
+    assert np.array_equal(foresight.window(*f), foresight.window(pos[[0, 2, 4]], vel[[0, 2, 4]], acc[[0, 2, 4]]))
+    with pytest.raises(ValueError, match=r"^vel has shape \(3, 7\), pos has \(3, 6\); they must be equal$"):
+        foresight.window(pos[:3, :6], vel[:3], acc[:3, :6])
+    with pytest.raises(ValueError, match=r"^acc has shape \(2, 7\), pos has \(3, 7\); they must be equal$"):
+        foresight.window(pos[:3], vel[:3], acc[:2])
+    with pytest.raises(ValueError, match=r"^pos has shape \(7,\); it must be 2-D \(P points, N joints\)$"):
+        foresight.window(pos[0], vel[0], acc[0])
+    with pytest.raises(ValueError, match=r"^vel has shape \(1, 3, 7\); it must be 2-D"):
+        foresight.window(pos[:3], vel[None, :3], acc[:3])

@@ -85,7 +85,13 @@ fn main() {
     );
 
     let mut stepper = Stepper::from_model(&model).expect("stepper");
-    let mut cmd = [0.0; 14];
+    let wl = stepper.window_len();
+    let mut sw = vec![0.0; 79 * wl];
+    for (t, row) in sw.chunks_exact_mut(wl).enumerate() {
+        window(&d.pos, &d.vel, &d.acc, d.len(), t, stepper.points() - 1, row);
+    }
+    let decel = deploy::GoalBlend::decel_s(&d);
+    let mut cmd = vec![0.0; stepper.command_len()];
     let mut clamped = 0;
     let mut step = Vec::with_capacity(200_000);
     let counted = allocation_counter::measure(|| {
@@ -93,8 +99,9 @@ fn main() {
             let t0 = Instant::now();
             if k % 79 == 0 {
                 stepper.reset();
+                stepper.set_end(80, decel).expect("end");
             }
-            let win = &w[(k % 79) * 42..(k % 79 + 1) * 42];
+            let win = &sw[(k % 79) * wl..(k % 79 + 1) * wl];
             clamped += stepper
                 .step(black_box(win), &mut cmd)
                 .expect("step")
@@ -104,8 +111,10 @@ fn main() {
     });
     let calls = counted.count_total;
     println!(
-        "fin_dwh, one streaming step (Stepper::step, clamped): median {:.2} µs, p99 {:.2} µs, \
-         p99.9 {:.2} µs, max {:.1} µs over {} steps; allocations {calls}; {clamped} clamps",
+        "fin_dwh, one streaming step (Stepper::step, lead {} s, end set, clamped): median {:.2} \
+         µs, p99 {:.2} µs, p99.9 {:.2} µs, max {:.1} µs over {} steps; allocations {calls}; \
+         {clamped} clamps",
+        model.lead_s,
         quantile(&mut step, 0.5),
         quantile(&mut step, 0.99),
         quantile(&mut step, 0.999),

@@ -16,11 +16,11 @@
 //! and measured on 100 held-out Baxter motions it no longer adds anything once the lead and the
 //! matching acceleration are there: BENCHMARKS.md):
 //! 1. the correction is advanced by the model file's lead ([`crate::advance_correction`]): the
-//!    command for t + 1 needs the model's output for t + 1 + ⌈lead⌉, so the stream runs
-//!    D = ⌈lead / dt⌉ + 1 samples behind the newest point it is given (the one extra sample is
-//!    for the next item);
+//!    command for t + 1 needs the model's output for t + 1 + ⌈lead⌉;
 //! 2. the acceleration matches the velocity command ([`crate::match_acceleration`]: central
-//!    differences, so it needs the command for t + 2);
+//!    differences, so it needs the command for t + 2, and so the model's output for
+//!    t + 2 + ⌈lead⌉). Hence the stream runs D = ⌈lead / dt⌉ + 1 samples behind the newest
+//!    point it is given;
 //! 3. once told where the trajectory ends ([`Stepper::set_end`]: its length and the duration of
 //!    its final deceleration), the correction is blended onto the goal by the model file's
 //!    [`GoalBlend`] and the lead stops at the final point, exactly as in batch. Without it the
@@ -29,15 +29,15 @@
 //! So with the end set, streamed commands are those of feed-forward without its filter, bit for
 //! bit (tested); the first command of a trajectory is the desired first point itself, which the
 //! caller sends. Measured on 100 held-out Baxter motions (three FIN-DWH models, k = 1), the
-//! stream tracks as the batch path does: joint position 0.0158 rad against 0.0159, extra time
-//! 0.06 s against 0.08; the raw model outputs that streaming sent before gave 0.0214 rad and
+//! stream tracks as the batch path does: joint position 0.0159 rad against 0.0160, extra time
+//! 0.063 s against 0.079; the raw model outputs that streaming sent before gave 0.0213 rad and
 //! 0.51 s (BENCHMARKS.md).
 //!
 //! **The points to pass.** At a trajectory's start, call [`Stepper::reset`] (and
 //! [`Stepper::set_end`] when the end is known), send the desired first point, and from then on
 //! pass, for the command at t + 1, the desired points t to t + k + D: the planner runs
-//! k + D points ahead of the stream (the paper's models, k = 1, with a lead of one or two
-//! samples: 3 or 4 points). Past the trajectory's end, pass the final point again for every
+//! k + D points ahead of the stream (for k = 1: 3 points without a lead, 4 with a lead of up
+//! to one sample, 5 up to two). Past the trajectory's end, pass the final point again for every
 //! point beyond it, as [`crate::window`] and training do.
 
 use crate::error::DeployError;
