@@ -78,20 +78,23 @@ pub struct BlendPlan {
 impl Default for BlendPlan {
     /// share × (D − offset) within [0.1, 1.5] s, for shares 0.6 and 0.8 and offsets 0.2, 0.3,
     /// 0.4 and 0.5 s: the corner of a wider scan (shares 0.4–1.0, offsets 0.2–0.5 s, fixed
-    /// lengths 0.1–0.5 s) where every best rule of six Baxter models lay (BENCHMARKS.md).
+    /// lengths 0.1–0.5 s) where every best rule of six Baxter models lay (BENCHMARKS.md); and
+    /// the shortest blends, 0.05 s (one sample at 20 Hz: the goal sent at the final point) and
+    /// 0.1 s, which on Sawyer settle sooner than its fixed 0.25 s at the same tracking (a FIN-DWH
+    /// model on the 100 main motions: 1.00 and 1.02 s against 1.25 s; BENCHMARKS.md).
     fn default() -> Self {
-        let candidates = [0.6, 0.8]
-            .iter()
-            .flat_map(|&decel_share| {
-                [0.2, 0.3, 0.4, 0.5].map(|decel_offset_s| GoalBlend {
-                    decel_share,
-                    decel_offset_s,
-                    min_s: 0.1,
-                    max_s: 1.5,
-                })
+        let rules = [0.6, 0.8].iter().flat_map(|&decel_share| {
+            [0.2, 0.3, 0.4, 0.5].map(|decel_offset_s| GoalBlend {
+                decel_share,
+                decel_offset_s,
+                min_s: 0.1,
+                max_s: 1.5,
             })
-            .collect();
-        BlendPlan { candidates }
+        });
+        let short = [0.05, 0.1].map(GoalBlend::fixed);
+        BlendPlan {
+            candidates: rules.chain(short).collect(),
+        }
     }
 }
 
