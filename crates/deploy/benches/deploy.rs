@@ -88,15 +88,7 @@ fn main() {
     let wl = stepper.window_len();
     let mut sw = vec![0.0; 79 * wl];
     for (t, row) in sw.chunks_exact_mut(wl).enumerate() {
-        window(
-            &d.pos,
-            &d.vel,
-            &d.acc,
-            d.len(),
-            t,
-            stepper.points() - 1,
-            row,
-        );
+        stepper.window_of(&d, t, row).expect("window");
     }
     let decel = deploy::GoalBlend::decel_s(&d);
     let mut cmd = vec![0.0; stepper.command_len()];

@@ -46,6 +46,7 @@ use crate::model_file::ModelFile;
 use crate::net::{Net, StepFault, Workspace};
 use record::GoalBlend;
 use robot::JointLimit;
+use traj::Trajectory;
 
 /// One desired sample of N joints: positions (rad), velocities (rad/s), accelerations (rad/s²).
 #[derive(Clone, Copy, Debug)]
@@ -526,6 +527,33 @@ impl Stepper {
         let result = fill_window(points, &mut window).and_then(|()| self.step(&window, cmd));
         self.window = window;
         result
+    }
+
+    /// Writes the window at t of a whole desired trajectory `desired` (N joints, the model's
+    /// dt) into `window` ([`Stepper::window_len`] values): its points t … t + k + D, the final
+    /// point repeated past its end. For callers that stream a trajectory they hold whole.
+    pub fn window_of(
+        &self,
+        desired: &Trajectory,
+        t: usize,
+        window: &mut [f64],
+    ) -> Result<(), StepFault> {
+        let n = self.limits.len();
+        if desired.dof() != n {
+            return Err(StepFault::Joints {
+                got: desired.dof(),
+                need: n,
+            });
+        }
+        if window.len() != self.window_len() {
+            return Err(StepFault::Points {
+                got: window.len() / (3 * n).max(1),
+                values: self.window_len(),
+            });
+        }
+        let (pos, vel, acc) = (&desired.pos, &desired.vel, &desired.acc);
+        crate::window::window(pos, vel, acc, desired.len(), t, self.points() - 1, window);
+        Ok(())
     }
 
     /// [`Stepper::step`] from `pos`, `vel` and `acc`: the desired points t … t + k + D

@@ -36,7 +36,7 @@ fn windows(s: &Stepper, d: &Trajectory, ticks: usize) -> Vec<Vec<f64>> {
     (0..ticks)
         .map(|t| {
             let mut w = vec![0.0; s.window_len()];
-            window(&d.pos, &d.vel, &d.acc, d.len(), t, s.points() - 1, &mut w);
+            s.window_of(d, t, &mut w).unwrap();
             w
         })
         .collect()
@@ -398,4 +398,42 @@ fn forward_models_and_wrong_limits_are_refused() {
     let m = testing::model(Arch::Fc, 7, 1);
     let e = Stepper::new(Net::new(&m).unwrap(), m.robot.limits[..6].to_vec()).unwrap_err();
     assert_eq!(e.to_string(), "data: 6 joint limits for 7 joints");
+}
+
+/// `window_of` lays out the points t … t + k + D of a whole trajectory as `fill_window` does,
+/// the final point repeated past the end, and refuses a wrong window or joint count.
+#[test]
+fn window_of_a_trajectory_is_the_points_from_t_padded_at_the_end() {
+    let m = with_lead(testing::model(Arch::FinDwh, 7, 2), 0.0625);
+    let s = Stepper::from_model(&m).unwrap();
+    let d = desired(6, 1.0);
+    let row = |m: &DMatrix<f64>, t: usize| m.row(t).iter().copied().collect::<Vec<f64>>();
+    for t in [0, 3, 5] {
+        let rows: Vec<[Vec<f64>; 3]> = (t..t + s.points())
+            .map(|p| p.min(5))
+            .map(|p| [row(&d.pos, p), row(&d.vel, p), row(&d.acc, p)])
+            .collect();
+        let points: Vec<Sample> = rows
+            .iter()
+            .map(|[pos, vel, acc]| Sample { pos, vel, acc })
+            .collect();
+        let (mut got, mut want) = (vec![0.0; s.window_len()], vec![0.0; s.window_len()]);
+        s.window_of(&d, t, &mut got).unwrap();
+        fill_window(&points, &mut want).unwrap();
+        assert_eq!(got, want, "t {t}");
+    }
+    let mut short = vec![0.0; s.window_len() - 21];
+    assert_eq!(
+        s.window_of(&d, 0, &mut short),
+        Err(StepFault::Points {
+            got: 4,
+            values: 105
+        })
+    );
+    let mut two = d.clone();
+    two.joints.truncate(2);
+    assert_eq!(
+        s.window_of(&two, 0, &mut vec![0.0; 105]),
+        Err(StepFault::Joints { got: 2, need: 7 })
+    );
 }

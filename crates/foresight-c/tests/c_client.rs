@@ -2,7 +2,6 @@
 //! shared library and the committed header, and runs it on a model and a trajectory whose
 //! expected commands this test computes with `deploy` directly. The C side compares bit for bit.
 
-use deploy::window::window;
 use deploy::{commands_raw, feedforward, testing, Arch, Net, Stepper};
 use nalgebra::DMatrix;
 use std::path::{Path, PathBuf};
@@ -50,15 +49,7 @@ fn data(d: &Trajectory, tame: &Trajectory, m: &deploy::ModelFile) -> Vec<u8> {
     let (mut steps, mut clamped) = (Vec::new(), 0);
     let mut w = vec![0.0; stepper.window_len()];
     for t in 0..d.len() - 1 {
-        window(
-            &d.pos,
-            &d.vel,
-            &d.acc,
-            d.len(),
-            t,
-            stepper.points() - 1,
-            &mut w,
-        );
+        stepper.window_of(d, t, &mut w).unwrap();
         let mut cmd = [0.0; 21];
         clamped += stepper.step(&w, &mut cmd).unwrap().total();
         steps.extend_from_slice(&cmd);
