@@ -889,13 +889,15 @@ pub enum StepFault {
         window: usize,
         /// Output values given.
         out: usize,
-        /// Window values the model needs (3N(k + 1), [`crate::window::width`]).
+        /// Window values needed: 3N(k + 1) for a network step ([`crate::window::width`]),
+        /// 3N · [`crate::Stepper::points`] for a stream step.
         need_window: usize,
-        /// Output values the model gives (2N).
+        /// Output values given: 2N for a network step, 3N for a stream step.
         need_out: usize,
     },
-    /// [`crate::stream::fill_window`] was handed a number of desired points that does not fill
-    /// the window (the model's window holds the point t and its k future points).
+    /// [`crate::stream::fill_window`] (or a stream step) was handed a number of desired points
+    /// that does not fill the window (a model's window holds the point t and its k future
+    /// points; a stream's also its delay, [`crate::Stepper::points`]).
     #[error(
         "step: {got} desired points do not fill a window of {values} values (3N per point: t \
          and the lookahead after it)"
