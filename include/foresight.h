@@ -196,6 +196,19 @@ int32_t fs_stepper_step_points(struct FsStepper *stepper,
 // `stepper` is NULL or a live stepper used by this thread alone.
 int32_t fs_stepper_set_end(struct FsStepper *stepper, size_t t_len, double decel_s);
 
+// `fs_stepper_set_end` for a trajectory given by its desired velocities (rad/s): `vel` holds
+// `t_len` × `joints` values, row-major, at the model's dt; the final deceleration is measured
+// from them by the rule `fs_feedforward` applies. `FS_ERR_SIZE` when `joints` is not the
+// model's; otherwise as `fs_stepper_set_end`. Real-time safe.
+//
+// # Safety
+// `stepper` is NULL or a live stepper used by this thread alone; `vel` is NULL or holds
+// `t_len` × `joints` values.
+int32_t fs_stepper_set_end_for(struct FsStepper *stepper,
+                               size_t t_len,
+                               size_t joints,
+                               const double *vel);
+
 // Back to rest for a new trajectory (zero filter and hidden state). NULL is ignored.
 // Real-time safe.
 //

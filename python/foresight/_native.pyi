@@ -143,6 +143,11 @@ class Stream:
         usually right after :meth:`reset`. Raises ValueError for ``t_len`` < 2, a ``decel_s``
         that is not finite and ≥ 0, or a call too late (a command the end changes was already
         computed); the stream is unchanged then."""
+    def set_end_for(self, vel: npt.NDArray[np.float64]) -> None:
+        """:meth:`set_end` for the trajectory whose desired velocities (rad/s) are ``vel``, a
+        (T, N) array at the model's dt: T points, the final deceleration measured from them by
+        the rule :meth:`Model.feedforward` applies. Raises ValueError for another shape, or
+        as :meth:`set_end`."""
     def reset(self) -> None:
         """Back to rest for a new trajectory (zero hidden state, no end, zero clamp counts)."""
     def report(self) -> ClampReport:

@@ -333,6 +333,21 @@ impl Stream {
         self.stepper.set_end(t_len, decel_s).map_err(fault_err)
     }
 
+    /// `set_end` for the trajectory whose desired velocities (rad/s, a (T, N) array at the
+    /// model's dt) are `vel`: T points, the final deceleration measured from them by the rule
+    /// feed-forward applies. A `ValueError` for another shape, or as `set_end`.
+    fn set_end_for(&mut self, vel: PyReadonlyArrayDyn<'_, f64>) -> PyResult<()> {
+        let (shape, values) = points_of("vel", &vel)?;
+        let n = self.stepper.limits().len();
+        if shape[1] != n {
+            return Err(PyValueError::new_err(format!(
+                "vel has shape {}; the model has {n} joints",
+                shape_text(&shape)
+            )));
+        }
+        self.stepper.set_end_for(&values).map_err(fault_err)
+    }
+
     /// Back to rest for a new trajectory (zero hidden state, no end, zero clamp counts).
     fn reset(&mut self) {
         self.stepper.reset();

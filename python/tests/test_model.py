@@ -318,9 +318,10 @@ def test_a_stream_restarts_after_reset(led_model):
     decel = decel_s(vel, m.dt)
     s = m.stream()
     passes = []
-    for _ in range(2):
+    for k in range(2):
         s.reset()
-        s.set_end(t_len, decel)
+        # The second pass lets the stream measure the deceleration from the velocities.
+        s.set_end(t_len, decel) if k == 0 else s.set_end_for(vel)
         passes.append(run_stream(s, pos, vel, acc, range(t_len - 1)))
     assert np.array_equal(passes[0], passes[1])
     s.reset()
@@ -376,6 +377,10 @@ def test_set_end_refusals_are_value_errors_and_leave_the_state(led_model):
     for bad in (np.nan, np.inf, -0.1):
         with pytest.raises(ValueError, match="stream end refused: the final deceleration must last a finite"):
             a.set_end(t_len, bad)
+    with pytest.raises(ValueError, match=r"^vel has shape \(81, 6\); the model has 7 joints$"):
+        a.set_end_for(vel[:, :6])
+    with pytest.raises(ValueError, match=r"^vel has shape \(81,\); it must be 2-D"):
+        a.set_end_for(vel[:, 0])
     # T − 2 ticks in, the command for the final point is computed: too late for any blend.
     run_stream(a, pos, vel, acc, range(t_len - 2)), run_stream(b, pos, vel, acc, range(t_len - 2))
     with pytest.raises(ValueError, match="stream end refused: too late"):

@@ -333,6 +333,22 @@ impl Stepper {
         Ok(())
     }
 
+    /// [`Stepper::set_end`] for a trajectory given by its desired velocities (rad/s),
+    /// row-major, T × N values at the model's dt: T points, the final deceleration measured by
+    /// [`GoalBlend::decel_s_rows`], the rule batch feed-forward applies. Velocities that are
+    /// not a whole number of points are refused ([`StepFault::End`]), as is all that
+    /// [`Stepper::set_end`] refuses. Allocates nothing.
+    pub fn set_end_for(&mut self, vel: &[f64]) -> Result<(), StepFault> {
+        let n = self.limits.len();
+        if n == 0 || !vel.len().is_multiple_of(n) {
+            return Err(StepFault::End {
+                why: "the velocities are not a whole number of points of the model's joints",
+            });
+        }
+        let decel = GoalBlend::decel_s_rows(vel, n, self.net.dt());
+        self.set_end(vel.len() / n, decel)
+    }
+
     /// One tick: the window at t ([`Stepper::window_len`] values: the desired points t to
     /// t + k + D) → the command for t + 1 in `cmd` (3N values: positions (rad), velocities
     /// (rad/s), accelerations (rad/s²)), clamped into the limits. After the end set by

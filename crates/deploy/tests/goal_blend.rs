@@ -167,3 +167,51 @@ fn the_kept_share_falls_along_a_smoothstep_to_nothing_at_the_goal() {
     assert_eq!(GoalBlend::kept(2, 3, 5), 0.0);
     assert_eq!(GoalBlend::kept(0, 3, 5), GoalBlend::kept(0, 3, 3));
 }
+
+/// The final deceleration of a minimum-jerk move is half its duration (its speed peaks
+/// half-way), by `decel_s` and by `decel_s_rows` from the velocities alone; a hold at the end
+/// (exact zeros) counts as deceleration in both; and the two agree bit for bit on seeded
+/// random velocities.
+#[test]
+fn the_final_deceleration_from_rows_is_the_trajectorys() {
+    let joints = vec!["a".to_string(), "b".to_string(), "c".to_string()];
+    let m = traj::min_jerk_move(joints, &[0.0, 0.3, -0.1], &[0.8, -0.2, 0.4], 2.0, DT).unwrap();
+    let rows = |t: &traj::Trajectory| -> Vec<f64> {
+        (0..t.len())
+            .flat_map(|r| t.vel.row(r).iter().copied().collect::<Vec<f64>>())
+            .collect()
+    };
+    assert!((GoalBlend::decel_s(&m) - 1.0).abs() < 1e-9);
+    assert_eq!(
+        GoalBlend::decel_s_rows(&rows(&m), 3, DT),
+        GoalBlend::decel_s(&m)
+    );
+    let mut z = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = || {
+        z ^= z << 13;
+        z ^= z >> 7;
+        z ^= z << 17;
+        (z >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for case in 0..200 {
+        let (t_len, n) = (2 + case % 40, 1 + case % 9);
+        let mut t = traj::Trajectory {
+            dt: DT,
+            joints: (0..n).map(|j| format!("j{j}")).collect(),
+            pos: nalgebra::DMatrix::zeros(t_len, n),
+            vel: nalgebra::DMatrix::from_fn(t_len, n, |_, _| next()),
+            acc: nalgebra::DMatrix::zeros(t_len, n),
+        };
+        if case % 3 == 0 {
+            // A hold at the end: the last quarter at rest.
+            for r in 3 * t_len / 4..t_len {
+                t.vel.row_mut(r).fill(0.0);
+            }
+        }
+        let (a, b) = (
+            GoalBlend::decel_s(&t),
+            GoalBlend::decel_s_rows(&rows(&t), n, DT),
+        );
+        assert_eq!(a.to_bits(), b.to_bits(), "case {case}");
+    }
+}

@@ -117,9 +117,18 @@ fn with_the_end_set_streamed_commands_are_the_unfiltered_batch_commands() {
             (s.delay(), s.points(), s.command_len()),
             (delay, delay + 2, 21)
         );
+        // Row-major velocities, as a caller holding plain arrays has them.
+        let vel: Vec<f64> = (0..d.len())
+            .flat_map(|t| d.vel.row(t).iter().copied().collect::<Vec<f64>>())
+            .collect();
         for pass in 0..2 {
             s.reset();
-            s.set_end(d.len(), decel).unwrap();
+            if pass == 0 {
+                s.set_end(d.len(), decel).unwrap();
+            } else {
+                // The same end, measured from the velocities alone.
+                s.set_end_for(&vel).unwrap();
+            }
             let mut r = None;
             for (t, w) in windows(&s, &d, d.len() + 2).iter().enumerate() {
                 let mut cmd = [0.0; 21];

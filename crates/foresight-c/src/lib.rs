@@ -13,8 +13,8 @@
 //!   [`fs_stepper_step`] (a window of [`fs_stepper_points`] desired points, 3N values each) or
 //!   [`fs_stepper_step_points`] (the same points as row-major arrays) writes the clamped
 //!   command for t + 1 (positions, velocities, accelerations), feed-forward's without its
-//!   filter; [`fs_stepper_reset`] starts a new trajectory and [`fs_stepper_set_end`] says where
-//!   it ends (for the goal blend); [`fs_stepper_free`] releases it. A step allocates nothing, takes no lock and
+//!   filter; [`fs_stepper_reset`] starts a new trajectory and [`fs_stepper_set_end`] (or
+//!   [`fs_stepper_set_end_for`], from its velocities) says where it ends (for the goal blend); [`fs_stepper_free`] releases it. A step allocates nothing, takes no lock and
 //!   does not unwind into C, on success and on failure alike (tested with a counting
 //!   allocator), so it may run in a real-time thread.
 //!
@@ -567,6 +567,35 @@ pub unsafe extern "C" fn fs_stepper_set_end(
         // SAFETY: the contract.
         let s = unsafe { get_mut(stepper, "stepper") }?;
         s.stepper.set_end(t_len, decel_s).map_err(Failure::Fault)
+    })
+}
+
+/// `fs_stepper_set_end` for a trajectory given by its desired velocities (rad/s): `vel` holds
+/// `t_len` × `joints` values, row-major, at the model's dt; the final deceleration is measured
+/// from them by the rule `fs_feedforward` applies. `FS_ERR_SIZE` when `joints` is not the
+/// model's; otherwise as `fs_stepper_set_end`. Real-time safe.
+///
+/// # Safety
+/// `stepper` is NULL or a live stepper used by this thread alone; `vel` is NULL or holds
+/// `t_len` × `joints` values.
+#[no_mangle]
+pub unsafe extern "C" fn fs_stepper_set_end_for(
+    stepper: *mut FsStepper,
+    t_len: usize,
+    joints: usize,
+    vel: *const f64,
+) -> i32 {
+    boundary(|| {
+        // SAFETY: the contract.
+        let s = unsafe { get_mut(stepper, "stepper") }?;
+        let need = s.stepper.limits().len();
+        let values = match t_len.checked_mul(joints) {
+            Some(v) if joints == need => v,
+            _ => return Err(Failure::Fault(StepFault::Joints { got: joints, need })),
+        };
+        // SAFETY: the contract: `t_len` × `joints` values.
+        let v = unsafe { slice(vel, values, "vel") }?;
+        s.stepper.set_end_for(v).map_err(Failure::Fault)
     })
 }
 

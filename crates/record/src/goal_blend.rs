@@ -163,16 +163,32 @@ impl GoalBlend {
     /// Duration of the final deceleration of `desired` (s): from the last sample where the
     /// joint speed (the norm of θ̇d over the joints) stops falling towards the end, to the end.
     pub fn decel_s(desired: &Trajectory) -> f64 {
-        let t_len = desired.len();
+        let speed = |t: usize| desired.vel.row(t).norm();
+        GoalBlend::decel_walk(desired.len(), desired.dt, speed)
+    }
+
+    /// [`GoalBlend::decel_s`] of a trajectory given by its velocities alone (rad/s), row-major
+    /// (T × `joints` values, T = `vel.len() / joints`), sampled `dt` apart (s): what a caller
+    /// holding plain arrays passes to `deploy::Stepper::set_end`. The same arithmetic (the
+    /// norm of each row), so the same number.
+    pub fn decel_s_rows(vel: &[f64], joints: usize, dt: f64) -> f64 {
+        let joints = joints.max(1);
+        let speed = |t: usize| {
+            nalgebra::DVectorView::from_slice(&vel[t * joints..(t + 1) * joints], joints).norm()
+        };
+        GoalBlend::decel_walk(vel.len() / joints, dt, speed)
+    }
+
+    /// From the end of `t_len` samples `dt` apart, back while `speed` does not fall (s).
+    fn decel_walk(t_len: usize, dt: f64, speed: impl Fn(usize) -> f64) -> f64 {
         if t_len == 0 {
             return 0.0;
         }
-        let speed = |t: usize| desired.vel.row(t).norm();
         let mut peak = t_len - 1;
         while peak > 0 && speed(peak - 1) >= speed(peak) {
             peak -= 1;
         }
-        (t_len - 1 - peak) as f64 * desired.dt
+        (t_len - 1 - peak) as f64 * dt
     }
 
     /// Samples of the blend (at least one, at most `t_len`) for a trajectory of `t_len`

@@ -121,7 +121,10 @@ int main(int argc, char **argv) {
     double *rows = malloc(3 * points * n * sizeof(double));
     for (int pass = 0; pass < 2; pass++) {
         fs_stepper_reset(stepper);
-        CHECK(fs_stepper_set_end(stepper, t_len, stream[0]) == FS_OK, "set the end");
+        /* Pass 0 gives the deceleration, pass 1 lets the library measure it from vel. */
+        CHECK((pass == 0 ? fs_stepper_set_end(stepper, t_len, stream[0])
+                         : fs_stepper_set_end_for(stepper, t_len, n, vel)) == FS_OK,
+              "set the end");
         size_t total = 0, c = 0;
         int all_same = 1;
         for (size_t t = 0; t + 1 < t_len; t++) {
@@ -155,6 +158,10 @@ int main(int argc, char **argv) {
           "an end of one point");
     CHECK(fs_stepper_set_end(stepper, t_len, NAN) == FS_ERR_INVALID, "a NaN deceleration");
     CHECK(fs_stepper_set_end(NULL, t_len, 0.5) == FS_ERR_NULL, "a NULL stepper's end");
+    CHECK(fs_stepper_set_end_for(stepper, t_len, n - 1, vel) == FS_ERR_SIZE &&
+              says("the model has 7 joints"),
+          "velocities of too few joints");
+    CHECK(fs_stepper_set_end_for(stepper, t_len, n, NULL) == FS_ERR_NULL, "NULL velocities");
     CHECK(fs_stepper_points(NULL) == 0, "a NULL stepper's points");
 
     /* Faults of a step: each named, none fatal. */
