@@ -14,7 +14,7 @@ or stream one 20 Hz window at a time in a control loop::
 
     stream = model.stream()
     stream.reset()
-    stream.set_end(len(pos), decel_s)  # optional: T points, final deceleration decel_s (s)
+    stream.set_end_for(vel)  # optional: where it ends (or set_end(T, decel_s)), for the goal blend
     # send the first desired point itself, then for t = 0 … T − 2:
     rows = np.minimum(np.arange(t, t + stream.points), len(pos) - 1)  # final point repeated
     cmd = stream.step(foresight.window(pos[rows], vel[rows], acc[rows]))
