@@ -274,12 +274,8 @@ pub fn clamp(cmd: &mut Trajectory, limits: &[JointLimit]) -> Result<ClampReport,
             cmd.vel[(t, j)] = v;
             report.pos_clamped[j] += usize::from(pc);
             report.vel_clamped[j] += usize::from(vc);
-            if let Some(amax) = l.acceleration {
-                let a = &mut cmd.acc[(t, j)];
-                if a.abs() > amax {
-                    *a = a.clamp(-amax, amax);
-                    report.acc_clamped[j] += 1;
-                }
+            if crate::stream::clamp_acceleration(l, &mut cmd.acc[(t, j)]) {
+                report.acc_clamped[j] += 1;
             }
         }
     }

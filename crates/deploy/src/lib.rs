@@ -42,5 +42,6 @@ pub use norm::Norm;
 pub use params::{Param, Params};
 pub use record::GoalBlend;
 pub use stream::{
-    clamp_command, fill_window, fill_window_rows, velocity_bounds, Clamped, Sample, Stepper,
+    clamp_acceleration, clamp_command, fill_window, fill_window_rows, velocity_bounds, Clamped,
+    Sample, Stepper,
 };

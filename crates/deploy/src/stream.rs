@@ -149,6 +149,18 @@ pub fn clamp_command(limit: &JointLimit, pos: &mut f64, vel: &mut f64) -> (bool,
     (pos_clamped, vel_clamped)
 }
 
+/// Clamps one joint's acceleration command (rad/s²) into ±acceleration where `limit` has
+/// one; true when it was clamped. The acceleration rule of [`crate::clamp`] and the stream.
+pub fn clamp_acceleration(limit: &JointLimit, acc: &mut f64) -> bool {
+    limit.acceleration.is_some_and(|amax| {
+        let over = acc.abs() > amax;
+        if over {
+            *acc = acc.clamp(-amax, amax);
+        }
+        over
+    })
+}
+
 /// What the limit check did to one streamed command.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Clamped {
@@ -225,9 +237,9 @@ impl Stepper {
         }
         let lead = net.lead_s() / net.dt();
         let delay = lead.ceil() as usize + 1;
-        Ok(Stepper {
+        let mut s = Stepper {
             ws: net.workspace(),
-            window: vec![0.0; 3 * n * (net.lookahead() + delay + 1)],
+            window: Vec::new(),
             ring: vec![0.0; 4 * n * (delay + 2)],
             cur: vec![0.0; 2 * n],
             ahead: vec![0.0; 2 * n],
@@ -242,7 +254,9 @@ impl Stepper {
             pos_clamped: vec![0; n],
             vel_clamped: vec![0; n],
             acc_clamped: vec![0; n],
-        })
+        };
+        s.window = vec![0.0; s.window_len()];
+        Ok(s)
     }
 
     /// A stepper for a model file, clamping into the limits the file records.
@@ -446,13 +460,7 @@ impl Stepper {
         let mut clamped = Clamped::default();
         for (j, l) in self.limits.iter().enumerate() {
             let (pc, vc) = clamp_command(l, &mut pos[j], &mut vel[j]);
-            let ac = l.acceleration.is_some_and(|amax| {
-                let over = acc[j].abs() > amax;
-                if over {
-                    acc[j] = acc[j].clamp(-amax, amax);
-                }
-                over
-            });
+            let ac = clamp_acceleration(l, &mut acc[j]);
             for (count, total, hit) in [
                 (&mut self.pos_clamped[j], &mut clamped.pos, pc),
                 (&mut self.vel_clamped[j], &mut clamped.vel, vc),
