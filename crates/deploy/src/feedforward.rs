@@ -31,7 +31,11 @@
 //!    θ̈f = θ̈d + d/dt(θ̇f − θ̇d) ([`crate::match_acceleration`]): the inner controllers take
 //!    the acceleration into their inverse dynamics, which should compute torque for the
 //!    leading command, not for the desired motion;
-//! 5. positions are clamped into [lower, upper] and velocities into ±velocity of each joint's
+//! 5. a model with a payload head ([`crate::payload`]) adds the head's offsets to positions and
+//!    velocities at every point, the first and last included (the arm needs them to hold the
+//!    start and the goal), after the acceleration is matched: the offsets hold a load, they
+//!    are not a motion for the inner controller's inverse dynamics to accelerate;
+//! 6. positions are clamped into [lower, upper] and velocities into ±velocity of each joint's
 //!    limits, consistently: where a position sits on a bound, a velocity pointing further out
 //!    is set to zero; accelerations are clamped into ±acceleration where the limit has one.
 //!    Every clamp is counted in the [`ClampReport`].
@@ -42,7 +46,7 @@
 //!
 //! The returned [`Trajectory`] has the desired `dt` and joints. The models output no
 //! accelerations (the paper's choice): raw commands ([`commands_raw`]) carry the desired θ̈d
-//! unchanged, processed ones the matching acceleration of step 3. Non-finite values never
+//! unchanged, processed ones the matching acceleration of step 4. Non-finite values never
 //! leave: they are errors.
 
 use crate::accel::match_acceleration;
@@ -295,19 +299,11 @@ pub fn clamp(cmd: &mut Trajectory, limits: &[JointLimit]) -> Result<ClampReport,
     Ok(report)
 }
 
-/// Commands for `desired`: model, the correction lead, Savitzky–Golay smoothing of the
-/// correction, goal blend, the matching acceleration ([`match_acceleration`]), then the limit
-/// check ([`clamp`]). Wild
-/// inputs can overflow inside the filter (a sum of values near f64::MAX); such a command is an
-/// error, never an output.
-pub fn feedforward(
-    net: &Net,
-    desired: &Trajectory,
-    limits: &[JointLimit],
-) -> Result<(Trajectory, ClampReport), DeployError> {
-    check_limit_count(limits, desired.dof())?;
-    let mut ws = net.workspace();
-    let mut cmd = commands_raw(net, &mut ws, desired)?;
+/// The network's commands for `desired` with steps 1–3 of the module docs (lead, filter, goal
+/// blend), and the filter window used (0: none): what the payload head's features read, in
+/// deployment and, on logs, when it is fitted. The acceleration column is still θ̈d.
+pub fn corrected(net: &Net, desired: &Trajectory) -> Result<(Trajectory, usize), DeployError> {
+    let mut cmd = commands_raw(net, &mut net.workspace(), desired)?;
     advance_correction(&mut cmd, desired, net.lead_s() / net.dt());
     let w = filter_window(cmd.len());
     if w > 0 {
@@ -317,7 +313,26 @@ pub fn feedforward(
         }
     }
     blend_goal(&mut cmd, desired, net.goal_blend());
+    Ok((cmd, w))
+}
+
+/// Commands for `desired`: model, the correction lead, Savitzky–Golay smoothing of the
+/// correction, goal blend ([`corrected`]), the matching acceleration ([`match_acceleration`]),
+/// the payload head if the model has one ([`crate::payload`]), then the limit
+/// check ([`clamp`]). Wild
+/// inputs can overflow inside the filter (a sum of values near f64::MAX); such a command is an
+/// error, never an output.
+pub fn feedforward(
+    net: &Net,
+    desired: &Trajectory,
+    limits: &[JointLimit],
+) -> Result<(Trajectory, ClampReport), DeployError> {
+    check_limit_count(limits, desired.dof())?;
+    let (mut cmd, w) = corrected(net, desired)?;
     match_acceleration(&mut cmd, desired);
+    if let Some(head) = net.payload_head() {
+        head.apply(&mut cmd, desired)?;
+    }
     let mut report = clamp(&mut cmd, limits)?;
     report.filter_window = w;
     Ok((cmd, report))

@@ -10,6 +10,8 @@
 //! - [`feedforward()`] ([`feedforward`]): desired trajectory → commands, with the model's
 //!   correction lead ([`advance_correction`]), the Savitzky–Golay filter, the goal blend, the
 //!   matching acceleration ([`match_acceleration`]) and the joint limits;
+//! - [`payload`]: the payload head, a linear correction fitted to logs for a payload the
+//!   network was trained without, applied by [`feedforward()`];
 //! - [`window`]: the input window of the point t and the k points after it (6N values for the
 //!   paper's k = 1), shared with training;
 //! - [`Stepper`] ([`stream`]): one window in, one clamped command out, for a real-time loop
@@ -24,6 +26,7 @@ pub mod model_file;
 pub mod net;
 mod norm;
 mod params;
+pub mod payload;
 pub mod stream;
 pub mod testing;
 pub mod window;
@@ -32,7 +35,7 @@ pub use accel::match_acceleration;
 pub use arch::{Arch, Init, Layout, Spec};
 pub use error::DeployError;
 pub use feedforward::{
-    blend_goal, check_limits, clamp, commands_raw, feedforward, feedforward_raw, ClampReport,
+    blend_goal, check_limits, clamp, commands_raw, corrected, feedforward, feedforward_raw, ClampReport,
     SAVGOL_ORDER, SAVGOL_WINDOW,
 };
 pub use lead::{advance_correction, check_lead, MAX_LEAD_S};
@@ -40,6 +43,7 @@ pub use model_file::{ModelFile, RobotInfo, TrainInfo, MODEL_VERSION};
 pub use net::{Net, StepFault, Workspace};
 pub use norm::Norm;
 pub use params::{Param, Params};
+pub use payload::PayloadHead;
 pub use record::GoalBlend;
 pub use stream::{
     clamp_acceleration, clamp_command, fill_window, fill_window_rows, velocity_bounds, Clamped,

@@ -9,8 +9,9 @@
 //! JSON object [`Header`]: `format` = `foresight-model`, `version`, `architecture`, `kind`
 //! (`inverse`: outputs are commands; `forward`: outputs are predicted arm states), `robot`
 //! (name, per-joint limits: position (rad; `null` = unbounded), velocity (rad/s), effort
-//! (N m), acceleration (rad/s², where known), and `goal_blend` ([`GoalBlend`]) when it is not
-//! the default), `joints`, `dt` (s), `lookahead` (the future
+//! (N m), acceleration (rad/s², where known), `goal_blend` ([`GoalBlend`]) when it is not
+//! the default, and `payload_head` ([`PayloadHead`]: the arm, the payload's centre and radius,
+//! and the weights) when the model has one), `joints`, `dt` (s), `lookahead` (the future
 //! points k of the input window, [`crate::window`]; written only when it is not the paper's 1,
 //! and a file without it reads as k = 1), `lead_s` (s, the correction lead,
 //! [`crate::advance_correction`]; written only when not 0, and a file without it reads as 0),
@@ -42,6 +43,7 @@
 use crate::arch::{Arch, FIN_PREFIX};
 use crate::error::DeployError;
 use crate::norm::Norm;
+use crate::payload::PayloadHead;
 use crate::params::{Param, Params};
 use crate::window::check_lookahead;
 use record::{tensors, GoalBlend};
@@ -71,6 +73,10 @@ pub struct RobotInfo {
     /// ([`GoalBlend::is_default`]).
     #[serde(default, skip_serializing_if = "GoalBlend::is_default")]
     pub goal_blend: GoalBlend,
+    /// The correction for a payload the network was trained without ([`PayloadHead`]),
+    /// fitted to logs recorded with it; absent (and left out of the file) for none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload_head: Option<PayloadHead>,
 }
 
 /// How a model was trained.
@@ -403,6 +409,9 @@ impl ModelFile {
             ));
         }
         crate::check_lead(self.lead_s).map_err(|what| param("lead_s", what))?;
+        if let Some(h) = &self.robot.payload_head {
+            h.build(&self.joints)?;
+        }
         self.robot
             .goal_blend
             .check()

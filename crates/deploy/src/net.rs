@@ -24,6 +24,7 @@ use crate::arch::{branch, Arch, Layout, LTI_NA, LTI_NB, LTI_NK};
 use crate::error::DeployError;
 use crate::model_file::ModelFile;
 use crate::norm::Norm;
+use crate::payload::HeadArm;
 use crate::params::Params;
 use crate::window::{width, NEXT};
 use record::GoalBlend;
@@ -451,6 +452,8 @@ pub struct Net {
     joints: Vec<String>,
     goal_blend: GoalBlend,
     lead_s: f64,
+    /// The payload head, built ([`crate::payload`]).
+    head: Option<HeadArm>,
     norm: Norm,
     body: Body,
     simd: Simd,
@@ -572,6 +575,10 @@ impl Net {
             joints: m.joints.clone(),
             goal_blend: m.robot.goal_blend.clone(),
             lead_s: m.lead_s,
+            head: match &m.robot.payload_head {
+                Some(h) => Some(h.build(&m.joints)?),
+                None => None,
+            },
             norm: m.norm.clone(),
             body,
             simd: Simd::detect(),
@@ -601,6 +608,11 @@ impl Net {
     /// How far feed-forward advances the correction (s; the model file's `lead_s`).
     pub fn lead_s(&self) -> f64 {
         self.lead_s
+    }
+
+    /// The model file's payload head, built, if it has one ([`crate::payload`]).
+    pub fn payload_head(&self) -> Option<&HeadArm> {
+        self.head.as_ref()
     }
 
     /// Future points k in the window: the command for t + 1 needs the desired points up to

@@ -228,6 +228,13 @@ impl Stepper {
         if !net.arch().is_inverse() {
             return Err(DeployError::ForwardModel { arch: net.arch() });
         }
+        if net.payload_head().is_some() {
+            return Err(DeployError::Data(
+                "the model has a payload head, whose features need the whole trajectory: \
+                 use feed-forward on the trajectory (batch), not the stream"
+                    .into(),
+            ));
+        }
         let n = net.joints().len();
         if limits.len() != n {
             return Err(DeployError::Data(format!(

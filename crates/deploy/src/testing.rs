@@ -89,6 +89,7 @@ pub fn model_with_fin_steps(
             name: "test_arm".into(),
             limits: vec![limit; n],
             goal_blend: Default::default(),
+            payload_head: None,
         },
         joints,
         dt: 0.05,

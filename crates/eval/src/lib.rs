@@ -38,7 +38,7 @@ pub use experiments::{
 pub use geometry::OrientedBox;
 pub use report::{write_report, REPORT_MD, RESULTS_JSON};
 pub use results::{
-    AdaptationLimits, AdaptationRow, AdaptationSummary, BlendPoint, Improvement, KindRow,
+    AdaptationLimits, AdaptationRow, AdaptationSummary, BlendPoint, HeadStats, Improvement, KindRow,
     KindsSummary, LookaheadRow, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results,
     RunInfo, SeedSpread, SpeedRow, TuneRow,
 };

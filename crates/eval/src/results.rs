@@ -208,6 +208,20 @@ pub struct AdaptationRow {
     pub payload: Stat,
     /// The fine-tuned FIN-DWH without it (does adaptation cost the no-payload case?).
     pub no_payload: Stat,
+    /// The unadapted FIN-DWH with a payload head fitted to the same logs
+    /// (`learn::fit_payload_head`), carrying the payload and without it (absent in files
+    /// written before the head existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub head: Option<HeadStats>,
+}
+
+/// A payload head's joint position error per point (rad) with the payload and without it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HeadStats {
+    /// Carrying the payload it was fitted for.
+    pub payload: Stat,
+    /// Without it.
+    pub no_payload: Stat,
 }
 
 /// The payload-adaptation study (issue 13): FIN-DWH trained without payload, fine-tuned on a
@@ -526,7 +540,13 @@ impl Finite for KindsSummary {
 
 impl Finite for AdaptationRow {
     fn check(&self, path: &str) -> Result<(), EvalError> {
-        check_fields!(self, path, minutes, payload, no_payload)
+        check_fields!(self, path, minutes, payload, no_payload, head)
+    }
+}
+
+impl Finite for HeadStats {
+    fn check(&self, path: &str) -> Result<(), EvalError> {
+        check_fields!(self, path, payload, no_payload)
     }
 }
 

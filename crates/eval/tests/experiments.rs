@@ -107,6 +107,7 @@ fn identity_fc(joints: Vec<String>, dt: f64) -> deploy::ModelFile {
             name: arm.name().into(),
             limits: arm.limits().to_vec(),
             goal_blend: Default::default(),
+            payload_head: None,
         },
         joints,
         dt,

@@ -9,7 +9,9 @@
 //! - [`data`], [`batch`]: windows, hindsight relabelling, the split, minibatches;
 //! - [`config`]: the training options; [`init`]: seeded initial weights;
 //! - [`train`]: Adam with L2, early stopping, checkpoints ([`checkpoint`]), resume, and
-//!   fine-tuning a trained model on new data ([`finetune`]).
+//!   fine-tuning a trained model on new data ([`finetune`]);
+//! - [`payload`]: fitting a payload head (`deploy::payload`) to logs recorded with a payload
+//!   ([`fit_payload_head`]), least squares rather than training.
 
 pub mod batch;
 pub mod checkpoint;
@@ -20,12 +22,14 @@ pub mod init;
 pub mod lti;
 pub mod nets;
 pub mod optim;
+pub mod payload;
 pub mod threads;
 pub mod train;
 
 pub use config::TrainConfig;
 pub use error::LearnError;
 pub use nets::Graph;
+pub use payload::{fit_payload_head, HeadPlan};
 pub use train::{
     finetune, fit, prepare, prepare_finetune, resume, train, Epoch, Prepared, ProgressFn,
     RunOptions,

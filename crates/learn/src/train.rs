@@ -266,7 +266,7 @@ fn check_fin(fin: &ModelFile, data: &Dataset) -> Result<(), LearnError> {
 
 /// Refuses an initial model for `arch` on `data` whose architecture, robot, joints or dt
 /// differ, naming the first that does.
-fn check_init(arch: Arch, init: &ModelFile, data: &Dataset) -> Result<(), LearnError> {
+pub(crate) fn check_init(arch: Arch, init: &ModelFile, data: &Dataset) -> Result<(), LearnError> {
     let differs = |field, init: String, what, want: String| {
         Err(LearnError::InitMismatch {
             field,
@@ -451,6 +451,7 @@ fn prepare_from(
             name: data.meta.robot.clone(),
             limits: data.meta.limits.clone(),
             goal_blend: data.meta.goal_blend.clone(),
+            payload_head: None,
         },
         joints: data.meta.joints.clone(),
         dt: data.meta.dt,

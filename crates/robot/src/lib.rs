@@ -4,7 +4,8 @@
 //! lumped body inertias, named frames, limits, gravity and an optional payload. It comes from a
 //! built-in arm ([`Model::baxter_left`], [`Model::sawyer_right`], or by name with
 //! [`Model::built_in`]), from any URDF ([`Model::from_urdf_file`]) or from Foresight's own TOML
-//! format ([`RobotSpec`]); all of them go through one builder. A [`Data`] is the matching
+//! format ([`RobotSpec`]); all of them go through one builder, and [`Model::spec`] writes a
+//! model back as a [`RobotSpec`] that builds it again. A [`Data`] is the matching
 //! scratch space: the algorithms ([`fk`], [`jacobian`], [`rnea`], [`gravity`], [`nle`],
 //! [`crba`], [`aba`]) write into it and return views, so nothing allocates after [`Data::new`]
 //! (the mass matrix after the first [`crba`]). [`ik`] solves inverse kinematics by damped least
@@ -36,6 +37,7 @@ mod data;
 mod dynamics;
 mod energy;
 mod error;
+mod export;
 mod ik;
 mod inertia;
 mod kinematics;

@@ -31,6 +31,21 @@ impl Pose {
         }
     }
 
+    /// The inverse of [`Pose::from_xyz_rpy`]: translation (m) and roll-pitch-yaw (rad) of this
+    /// pose, for writing it back into a description (see [`rpy_of`]).
+    pub fn to_xyz_rpy(self) -> ([f64; 3], [f64; 3]) {
+        (self.pos.into(), rpy_of(&self.rot))
+    }
+
+    /// The parent's frame in the child's: `self.inverse().compose(&self)` is the identity.
+    pub fn inverse(&self) -> Pose {
+        let rot = self.rot.transpose();
+        Pose {
+            rot,
+            pos: -(rot * self.pos),
+        }
+    }
+
     /// `self * child`: the pose of `child`'s frame in `self`'s parent.
     pub fn compose(&self, child: &Pose) -> Pose {
         Pose {
@@ -81,6 +96,27 @@ impl Pose {
             .copy_from(&(c + tb + tb.transpose() - t * at));
         out
     }
+}
+
+/// URDF's fixed-axis roll-pitch-yaw `[roll, pitch, yaw]` (rad) of a rotation matrix `r`, so
+/// that `Rz(yaw) Ry(pitch) Rx(roll)` (what [`Pose::from_xyz_rpy`] builds) gives `r` back to
+/// rounding, gimbal lock included. Pitch is in [−π/2, π/2], roll and yaw in [−π, π].
+///
+/// Near pitch = ±π/2 the first column of `r` (which alone fixes yaw) shrinks to `cos(pitch)`,
+/// so yaw read from it carries an error of about ε / cos(pitch): 1e-7 rad at 1e-9 from the
+/// lock, and at the lock yaw is arbitrary (taken as what `atan2` gives for the zero column).
+/// Roll is therefore not read on its own but solved from `Rz(yaw)ᵀ r = Ry(pitch) Rx(roll)`
+/// with the yaw found, whose entries are O(1); the error of yaw then only turns the rotation
+/// about the (nearly aligned) x and z axes from one angle to the other, and the matrix is
+/// reproduced to a few ε whatever the pitch. Pitch comes from `atan2` of the two parts of that
+/// column rather than from `asin`, which loses half the digits next to ±1.
+pub(crate) fn rpy_of(r: &Matrix3<f64>) -> [f64; 3] {
+    let pitch = (-r[(2, 0)]).atan2(r[(0, 0)].hypot(r[(1, 0)]));
+    let yaw = r[(1, 0)].atan2(r[(0, 0)]);
+    let (sy, cy) = yaw.sin_cos();
+    // Row 1 of Rz(yaw)ᵀ r is (0, cos roll, −sin roll).
+    let roll = (sy * r[(0, 2)] - cy * r[(1, 2)]).atan2(cy * r[(1, 1)] - sy * r[(0, 1)]);
+    [roll, pitch, yaw]
 }
 
 /// `rot * R(axis, angle)`: `rot` followed by a rotation of `angle` (rad) about the unit vector
@@ -191,5 +227,63 @@ impl Force {
             lin: Vector3::new(v[0], v[1], v[2]),
             ang: Vector3::new(v[3], v[4], v[5]),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Largest entry of `a − b`.
+    fn gap(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
+        (a - b).amax()
+    }
+
+    fn matrix(rpy: [f64; 3]) -> Matrix3<f64> {
+        Pose::from_xyz_rpy([0.0; 3], rpy).rot
+    }
+
+    /// At and within 1e-9 rad of gimbal lock (pitch = ±π/2), where nalgebra's `euler_angles`
+    /// (pitch by `asin`, roll and yaw read one by one) rebuilds the matrix only to about 1e-9,
+    /// the angles found rebuild it to rounding (measured: at most 2.3e-16 per entry).
+    #[test]
+    fn rpy_round_trips_through_gimbal_lock() {
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        let mut worst: f64 = 0.0;
+        for pitch in [half_pi, -half_pi] {
+            for offset in [0.0, 1e-9, -1e-9, 1e-12, -1e-6] {
+                for (roll, yaw) in [(0.0, 0.0), (0.3, -1.2), (-2.9, 3.1), (1.7, 0.4)] {
+                    let rot = matrix([roll, pitch + offset, yaw]);
+                    let rpy = rpy_of(&rot);
+                    worst = worst.max(gap(&matrix(rpy), &rot));
+                    assert!(rpy[1].abs() <= half_pi, "{rpy:?}");
+                }
+            }
+        }
+        assert!(worst < 1e-15, "worst entry error {worst:e}");
+    }
+
+    /// Away from the lock the angles themselves come back, not only the matrix.
+    #[test]
+    fn rpy_inverts_from_xyz_rpy() {
+        for rpy in [
+            [0.1, 0.2, 0.3],
+            [-3.0, 1.5, 2.0],
+            [2.5, -0.7, -3.1],
+            [0.0; 3],
+        ] {
+            let got = rpy_of(&matrix(rpy));
+            for (g, w) in got.iter().zip(&rpy) {
+                assert!((g - w).abs() < 1e-14, "{got:?} vs {rpy:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn inverse_composes_to_identity() {
+        let p = Pose::from_xyz_rpy([0.1, -0.2, 0.3], [0.4, -1.1, 2.0]);
+        let i = p.inverse().compose(&p);
+        assert!(gap(&i.rot, &Matrix3::identity()) < 1e-15);
+        assert!(i.pos.amax() < 1e-15);
     }
 }

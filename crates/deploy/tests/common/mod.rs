@@ -45,6 +45,7 @@ pub fn model(arch: Arch, limits: &[JointLimit], weight: f32, rng: &mut Rng) -> M
             name: "fuzz_arm".into(),
             limits: limits.to_vec(),
             goal_blend: Default::default(),
+            payload_head: None,
         },
         joints: (0..n).map(|j| format!("j{j}")).collect(),
         dt: 0.05,

@@ -1,6 +1,7 @@
 //! Payload adaptation (issue 13): the paper trains FIN-DWH without payload and never adapts
-//! it. Here it is fine-tuned ([`learn::finetune`]) on N minutes of logs recorded with a payload
-//! by the training generator ([`sim::dataset`], what `foresight collect --payload` runs) under
+//! it. Here it is adapted two ways from the same logs: fine-tuned ([`learn::finetune`]), and
+//! given a payload head ([`learn::fit_payload_head`], `deploy::payload`; the network
+//! unchanged). Both use N minutes of logs recorded with a payload by the training generator ([`sim::dataset`], what `foresight collect --payload` runs) under
 //! a seed of their own, and evaluated on the first motions of the main evaluation set carrying
 //! the payload, beside the baseline and the unadapted model, and without the payload, to show
 //! what adaptation costs the no-payload case.
@@ -16,7 +17,7 @@ use super::execute::{baseline_and_fin_dwh, evaluate, Control, Evaluated};
 use super::ilc::IlcOptions;
 use super::main_table::simulator;
 use super::setup::Setup;
-use crate::results::{AdaptationLimits, AdaptationRow, AdaptationSummary};
+use crate::results::{AdaptationLimits, AdaptationRow, AdaptationSummary, HeadStats};
 use crate::stat::Stat;
 use crate::EvalError;
 use deploy::{Arch, ModelFile};
@@ -152,6 +153,42 @@ fn limits(
     })
 }
 
+/// `base` with a payload head fitted to `data` ([`learn::fit_payload_head`]) for the profile's
+/// arm and payload shape, written to `<work>/fin_dwh_head_<N>min.safetensors`. Its lead and
+/// goal blend stay `base`'s: the head was fitted to the commands they give.
+fn payload_head(
+    setup: &Setup,
+    base: &ModelFile,
+    data: &record::Dataset,
+    label: &str,
+    work: &Path,
+    minutes: f64,
+) -> Result<ModelFile, EvalError> {
+    let stage = format!("{label}: payload head");
+    (setup.progress)(&stage, 0, 1);
+    let p = &setup.profile.payload;
+    let arm = setup.profile.model().map_err(|source| EvalError::Plant {
+        what: "the profile's arm".into(),
+        source: Box::new(source),
+    })?;
+    let plan = learn::HeadPlan {
+        arm: arm.spec(),
+        com: p.com,
+        radius: p.radius,
+    };
+    let learn_err = |source| EvalError::Learn {
+        method: format!("payload head on {minutes} min"),
+        source: Box::new(source),
+    };
+    let model = learn::fit_payload_head(base, data, &plan).map_err(learn_err)?;
+    let out = work.join(format!("fin_dwh_head_{minutes}min.safetensors"));
+    model
+        .save(&out)
+        .map_err(|e| learn_err(learn::LearnError::Deploy(e)))?;
+    (setup.progress)(&stage, 1, 1);
+    Ok(model)
+}
+
 /// Runs `plan` from `base`, a FIN-DWH trained without payload, writing each fine-tuned model
 /// to `<work>/fin_dwh_adapt_<N>min.safetensors` (with its loss curve and checkpoint beside it),
 /// its correction lead and goal blend tuned again on the payload logs' last motions, with the
@@ -210,6 +247,23 @@ pub fn adaptation(
             .train
             .as_ref()
             .map_or((0, 0), |t| (t.epochs, t.best_epoch));
+        let head = payload_head(setup, base, &data, &label, work, minutes)?;
+        let head = HeadStats {
+            payload: fin_dwh_pos(
+                setup,
+                &loaded,
+                &head,
+                &format!("{label}: payload head"),
+                &motions,
+            )?,
+            no_payload: fin_dwh_pos(
+                setup,
+                &free,
+                &head,
+                &format!("{label}: payload head, no payload"),
+                &motions,
+            )?,
+        };
         rows.push(AdaptationRow {
             minutes,
             trajectories: data.records.len(),
@@ -229,6 +283,7 @@ pub fn adaptation(
                 &format!("{label}: no payload"),
                 &motions,
             )?,
+            head: Some(head),
         });
     }
     Ok(AdaptationSummary {

@@ -1,5 +1,6 @@
 //! The payload-adaptation section of `REPORT.md` (issue 13; beyond the paper): FIN-DWH's
-//! joint position error with the payload after fine-tuning on N minutes of payload logs,
+//! joint position error with the payload after fine-tuning on N minutes of payload logs, and
+//! with a payload head fitted to the same logs,
 //! against the no-payload error it is meant to regain, and what the fine-tune costs without
 //! the payload. Where the study measured its limits, each row also shows its share of the
 //! baseline → ILC gap with the payload (100 % = as good as the oracle), and the text sets that
@@ -88,7 +89,7 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
     );
     let _ = writeln!(
         out,
-        "Beyond the paper: FIN-DWH, trained without payload, is fine-tuned (`foresight train --init`) on N minutes recorded with a {} kg payload (training generator, seed {}), then evaluated on the first {} motions of the main set with the payload and without it. Joint position error per point (rad); the reference is the unadapted FIN-DWH without payload, {}. The baseline with the payload: {}.\n",
+        "Beyond the paper: FIN-DWH, trained without payload, is adapted from N minutes recorded with a {} kg payload (training generator, seed {}): fine-tuned (`foresight train --init`), or given a payload head fitted to the same logs by least squares (`foresight train --init --payload-head`; the network unchanged, a linear correction on the payload's own torques, their saturation and the network's correction). Each is then evaluated on the first {} motions of the main set with the payload and without it. Joint position error per point (rad); the reference is the unadapted FIN-DWH without payload, {}. The baseline with the payload: {}.\n",
         a.payload_kg,
         a.data_seed,
         a.n,
@@ -103,7 +104,7 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
         &[
             "Payload logs, min",
             "Trajectories",
-            "Epochs (kept)",
+            "Adaptation",
             "With payload, rad",
             "Payload gap closed",
             "Against the no-payload reference",
@@ -115,32 +116,38 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
     row(out, a, "0 (unadapted) | — | —", unadapted, false);
     for r in &a.rows {
         let lead = format!(
-            "{} | {} | {} ({})",
+            "{} | {} | fine-tune, {} epochs (kept {})",
             r.minutes, r.trajectories, r.epochs, r.best_epoch
         );
         row(out, a, &lead, (r.payload, r.no_payload), true);
+        if let Some(h) = &r.head {
+            let lead = format!("{} | {} | payload head", r.minutes, r.trajectories);
+            row(out, a, &lead, (h.payload, h.no_payload), true);
+        }
     }
     if let Some(l) = &a.limits {
         let ilc = (l.ilc_payload, l.ilc_no_payload);
         row(out, a, "ILC (oracle, not deployable) | — | —", ilc, true);
     }
-    let target = a
-        .rows
-        .iter()
-        .find(|r| r.minutes == TARGET_MINUTES)
-        .map(|r| (r.payload.mean / reference - 1.0 <= TARGET, r));
-    match target {
-        Some((met, r)) => {
-            let _ = writeln!(
-                out,
-                "\nTarget (issue 13): within {:.0}% of the no-payload error after {TARGET_MINUTES} minutes: **{}** ({} it).\n",
-                100.0 * TARGET,
-                if met { "met" } else { "not met" },
-                versus(r.payload.mean, reference),
-            );
-        }
-        None => {
-            let _ = writeln!(out);
-        }
-    }
+    let Some(r) = a.rows.iter().find(|r| r.minutes == TARGET_MINUTES) else {
+        let _ = writeln!(out);
+        return;
+    };
+    let verdict = |err: f64| {
+        let met = err / reference - 1.0 <= TARGET;
+        format!(
+            "**{}** ({} it)",
+            if met { "met" } else { "not met" },
+            versus(err, reference)
+        )
+    };
+    let head = r
+        .head
+        .map_or(String::new(), |h| format!("; payload head {}", verdict(h.payload.mean)));
+    let _ = writeln!(
+        out,
+        "\nTarget (issue 13): within {:.0}% of the no-payload error after {TARGET_MINUTES} minutes: fine-tune {}{head}.\n",
+        100.0 * TARGET,
+        verdict(r.payload.mean),
+    );
 }

@@ -129,6 +129,7 @@ pub fn robot() -> deploy::RobotInfo {
         name: "synthetic".into(),
         limits: vec![limit(); joints().len()],
         goal_blend: Default::default(),
+        payload_head: None,
     }
 }
 

@@ -1,0 +1,238 @@
+//! The payload head: a correction, fitted to logs, for a payload the network was trained
+//! without (issue 13, beyond the paper).
+//!
+//! **Why not only fine-tuning.** On Baxter with 1.1 kg at the gripper, FIN-DWH fine-tuned on
+//! 5 minutes of payload logs still tracks at 0.056 rad, and trained from scratch on 45 minutes
+//! of them at 0.041 rad, against 0.015 rad without the payload (BENCHMARKS.md). The payload's
+//! gravity torque is a smooth function of all the arm's angles that the DWH's static
+//! nonlinearity (32 units behind 14 LTI channels) does not represent. The inner controller's
+//! integral cannot absorb it either: Baxter's clamp (1.39 N m) is far below the load.
+//!
+//! **What the head adds.** To the position command of joint j at desired point t it adds
+//! w_j · φ_j(t), a linear combination of [`FEATURES`] features. Each feature is physically
+//! motivated and needs neither the controller's gains nor the payload's mass:
+//! - for o in 0 and 1, at point t + o: the torque (N m) that a 1 kg point payload at the
+//!   head's `com` needs at joint j, split into its gravity part g_j (at rest) and its motion
+//!   part m_j (the rest of the inverse dynamics at θ̇d, θ̈d). These come from RNEA on the arm with
+//!   that payload, minus RNEA without it, on the arm the head carries;
+//! - also for o in 0 and 1, tanh(g_j / s) for s in [`SCALES`] (N m), so the fit can model how
+//!   much of a static load the inner controller's clamped integral still holds. This is a
+//!   basis, so no gains need to be known;
+//! - for o in −1, 0 and 1, the network's own correction (command minus desired; the position
+//!   correction in rad, the velocity correction in rad/s). A heavier arm needs a larger and
+//!   differently timed version of the correction the network learned without the payload;
+//! - 1: what is left of the static offset.
+//!
+//! Points before the first or after the last one repeat the end points. The velocity command
+//! gets the central difference of the position offsets (rad/s): one-sided at the ends.
+//!
+//! **Where it runs.** [`crate::feedforward()`] applies the head after the goal blend and the
+//! matching acceleration, and before the limit check, at every point, the first one
+//! included. Matching the acceleration to the head's offsets too would make the inner
+//! controller's inverse dynamics accelerate a load offset as if it were motion: on Baxter's
+//! adaptation study that tracked worse (0.0255 against 0.0232 rad). The arm needs the head's offset to hold the goal, and also to hold the start,
+//! where it rests before the motion. The stream ([`crate::Stepper`]) refuses a model with a
+//! head, because its features need whole-trajectory RNEA. A model with a head is meant for
+//! the arm carrying the payload: without the payload, use the model it was fitted on.
+//!
+//! The weights are fitted by least squares (`learn::fit_payload_head`) on logs recorded with
+//! the payload, by hindsight relabelling, as the networks are trained. Each achieved
+//! trajectory is treated as if it had been desired, and the residual between what was sent
+//! and the network's corrected command for it is regressed on these features.
+
+use crate::error::DeployError;
+use robot::{Data, Model, Payload, RobotSpec};
+use serde::{Deserialize, Serialize};
+use traj::Trajectory;
+
+/// Torque scales of the saturating features tanh(g / s) (N m, for a 1 kg payload).
+pub const SCALES: [f64; 4] = [0.1, 0.3, 1.0, 3.0];
+/// Offsets (points) of the payload-torque features.
+const TORQUE_AT: [isize; 2] = [0, 1];
+/// Offsets (points) of the network-correction features.
+const CORRECTION_AT: [isize; 3] = [-1, 0, 1];
+/// Features per joint: the payload torques with their saturating parts, the network's
+/// corrections (position and velocity), and the constant.
+pub const FEATURES: usize = TORQUE_AT.len() * (2 + SCALES.len()) + CORRECTION_AT.len() * 2 + 1;
+
+/// A payload head as stored in a model file (module docs).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadHead {
+    /// The arm whose dynamics give the payload torques. It is carried in the file, so a
+    /// deployed model needs no URDF; its joints are the model's.
+    pub arm: RobotSpec,
+    /// The payload's centre of mass in the end-effector frame (m).
+    pub com: [f64; 3],
+    /// Radius of the solid sphere the payload's rotational inertia is taken from (m).
+    pub radius: f64,
+    /// Weights, joint-major: [`FEATURES`] per joint (position offset in rad per feature unit).
+    pub weights: Vec<f64>,
+}
+
+impl PartialEq for PayloadHead {
+    /// Equal when the weights, the payload and the arm (compared as its serialised form) are.
+    fn eq(&self, other: &PayloadHead) -> bool {
+        self.com == other.com
+            && self.radius == other.radius
+            && self.weights == other.weights
+            && serde_json::to_value(&self.arm).ok() == serde_json::to_value(&other.arm).ok()
+    }
+}
+
+/// The head ready to run: the arm with a 1 kg payload and without it, and their workspaces.
+#[derive(Clone, Debug)]
+pub struct HeadArm {
+    loaded: Model,
+    bare: Model,
+    weights: Vec<f64>,
+}
+
+impl PayloadHead {
+    /// Checks the head against a model of `joints`, and builds its arm.
+    pub fn build(&self, joints: &[String]) -> Result<HeadArm, DeployError> {
+        let bad = |what: String| DeployError::Param {
+            name: "robot.payload_head".into(),
+            what,
+        };
+        let n = joints.len();
+        if self.weights.len() != n * FEATURES {
+            return Err(bad(format!(
+                "{} weights for {n} joints, expected {} ({FEATURES} per joint)",
+                self.weights.len(),
+                n * FEATURES
+            )));
+        }
+        if let Some(k) = self.weights.iter().position(|w| !w.is_finite()) {
+            return Err(bad(format!("weight {k} is {}", self.weights[k])));
+        }
+        if !self.com.iter().all(|c| c.is_finite()) {
+            return Err(bad(format!("com {:?} m is not finite", self.com)));
+        }
+        if !(self.radius.is_finite() && self.radius >= 0.0) {
+            return Err(bad(format!("radius {} m, need ≥ 0", self.radius)));
+        }
+        let bare = Model::from_spec(&self.arm).map_err(|e| bad(format!("arm: {e}")))?;
+        if bare.joint_names() != joints {
+            return Err(bad(format!(
+                "arm joints {:?}, the model's are {joints:?}",
+                bare.joint_names()
+            )));
+        }
+        let mut loaded = bare.clone();
+        loaded.set_payload(Some(unit_payload(self.com, self.radius)));
+        Ok(HeadArm {
+            loaded,
+            bare,
+            weights: self.weights.clone(),
+        })
+    }
+}
+
+/// A 1 kg solid sphere of `radius` (m) centred at `com` (m, end-effector frame).
+pub fn unit_payload(com: [f64; 3], radius: f64) -> Payload {
+    Payload {
+        mass: 1.0,
+        com: com.into(),
+        inertia: nalgebra::Matrix3::identity() * (0.4 * radius * radius),
+    }
+}
+
+impl HeadArm {
+    /// The features of every joint at every point of `desired`, for `corrected` commands
+    /// (the network's, lead, filter and goal blend applied): row-major, point t's joint j at
+    /// `(t * n + j) * FEATURES`.
+    pub fn features(
+        &self,
+        desired: &Trajectory,
+        corrected: &Trajectory,
+    ) -> Result<Vec<f64>, DeployError> {
+        let (t_len, n) = (desired.len(), desired.dof());
+        if corrected.len() != t_len || corrected.dof() != n || self.bare.nq() != n {
+            return Err(DeployError::Data(format!(
+                "payload head: {t_len} desired points of {n} joints, {} corrected of {}, arm of {}",
+                corrected.len(),
+                corrected.dof(),
+                self.bare.nq()
+            )));
+        }
+        let torques = self.torques(desired)?;
+        let mut out = vec![0.0; t_len * n * FEATURES];
+        let at = |t: usize, o: isize| (t as isize + o).clamp(0, t_len as isize - 1) as usize;
+        for t in 0..t_len {
+            for j in 0..n {
+                let f = &mut out[(t * n + j) * FEATURES..(t * n + j + 1) * FEATURES];
+                let mut k = 0;
+                for o in TORQUE_AT {
+                    let [g, m] = torques[at(t, o) * n + j];
+                    f[k] = g;
+                    f[k + 1] = m;
+                    for (i, s) in SCALES.iter().enumerate() {
+                        f[k + 2 + i] = (g / s).tanh();
+                    }
+                    k += 2 + SCALES.len();
+                }
+                for o in CORRECTION_AT {
+                    let r = at(t, o);
+                    f[k] = corrected.pos[(r, j)] - desired.pos[(r, j)];
+                    f[k + 1] = corrected.vel[(r, j)] - desired.vel[(r, j)];
+                    k += 2;
+                }
+                f[k] = 1.0;
+            }
+        }
+        Ok(out)
+    }
+
+    /// Per point and joint, the 1 kg payload's [gravity, motion] torque (N m).
+    fn torques(&self, d: &Trajectory) -> Result<Vec<[f64; 2]>, DeployError> {
+        let n = d.dof();
+        let (mut dl, mut db) = (Data::new(&self.loaded), Data::new(&self.bare));
+        let zeros = vec![0.0; n];
+        let mut out = Vec::with_capacity(d.len() * n);
+        let rnea = |m: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64]| {
+            robot::rnea(m, data, q, v, a)
+                .map(|t| t.to_vec())
+                .map_err(|e| DeployError::Data(format!("payload head: {e}")))
+        };
+        for t in 0..d.len() {
+            let q: Vec<f64> = d.pos.row(t).iter().copied().collect();
+            let v: Vec<f64> = d.vel.row(t).iter().copied().collect();
+            let a: Vec<f64> = d.acc.row(t).iter().copied().collect();
+            let gl = rnea(&self.loaded, &mut dl, &q, &zeros, &zeros)?;
+            let gb = rnea(&self.bare, &mut db, &q, &zeros, &zeros)?;
+            let tl = rnea(&self.loaded, &mut dl, &q, &v, &a)?;
+            let tb = rnea(&self.bare, &mut db, &q, &v, &a)?;
+            for j in 0..n {
+                let g = gl[j] - gb[j];
+                out.push([g, tl[j] - tb[j] - g]);
+            }
+        }
+        Ok(out)
+    }
+
+    /// Adds the head's offsets to `cmd`, the corrected commands for `desired`: w · φ to every
+    /// position, and the offsets' central difference (rad/s) to every velocity.
+    pub fn apply(&self, cmd: &mut Trajectory, desired: &Trajectory) -> Result<(), DeployError> {
+        let phi = self.features(desired, cmd)?;
+        let (t_len, n) = (desired.len(), desired.dof());
+        let off: Vec<f64> = phi
+            .chunks_exact(FEATURES)
+            .enumerate()
+            .map(|(k, f)| {
+                let w = &self.weights[(k % n) * FEATURES..(k % n + 1) * FEATURES];
+                f.iter().zip(w).map(|(f, w)| f * w).sum()
+            })
+            .collect();
+        for t in 0..t_len {
+            let (a, b) = (t.saturating_sub(1), (t + 1).min(t_len - 1));
+            for j in 0..n {
+                cmd.pos[(t, j)] += off[t * n + j];
+                if b > a {
+                    cmd.vel[(t, j)] += (off[b * n + j] - off[a * n + j]) / ((b - a) as f64 * cmd.dt);
+                }
+            }
+        }
+        Ok(())
+    }
+}
