@@ -331,7 +331,7 @@ pub fn feedforward(
     let (mut cmd, w) = corrected(net, desired)?;
     match_acceleration(&mut cmd, desired);
     if let Some(head) = net.payload_head() {
-        head.apply(&mut cmd, desired)?;
+        head.apply(&mut cmd, desired, net.goal_blend())?;
     }
     let mut report = clamp(&mut cmd, limits)?;
     report.filter_window = w;

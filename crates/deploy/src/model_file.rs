@@ -43,8 +43,8 @@
 use crate::arch::{Arch, FIN_PREFIX};
 use crate::error::DeployError;
 use crate::norm::Norm;
-use crate::payload::PayloadHead;
 use crate::params::{Param, Params};
+use crate::payload::PayloadHead;
 use crate::window::check_lookahead;
 use record::{tensors, GoalBlend};
 use robot::JointLimit;
@@ -315,7 +315,11 @@ impl ModelFile {
         let fin = match (h.architecture, h.fin) {
             (Arch::FinDwh, Some(f)) => Some(Box::new(ModelFile {
                 arch: Arch::Fin,
-                robot: h.robot.clone(),
+                // The payload head corrects the FIN-DWH's commands, not the FIN's predictions.
+                robot: RobotInfo {
+                    payload_head: None,
+                    ..h.robot.clone()
+                },
                 joints: h.joints.clone(),
                 dt: h.dt,
                 lookahead: f.lookahead,

@@ -24,8 +24,8 @@ use crate::arch::{branch, Arch, Layout, LTI_NA, LTI_NB, LTI_NK};
 use crate::error::DeployError;
 use crate::model_file::ModelFile;
 use crate::norm::Norm;
-use crate::payload::HeadArm;
 use crate::params::Params;
+use crate::payload::HeadArm;
 use crate::window::{width, NEXT};
 use record::GoalBlend;
 

@@ -41,19 +41,23 @@
 //! and the network's corrected command for it is regressed on these features.
 
 use crate::error::DeployError;
+use record::GoalBlend;
 use robot::{Data, Model, Payload, RobotSpec};
 use serde::{Deserialize, Serialize};
 use traj::Trajectory;
 
 /// Torque scales of the saturating features tanh(g / s) (N m, for a 1 kg payload).
 pub const SCALES: [f64; 4] = [0.1, 0.3, 1.0, 3.0];
+/// Time constants (s) of the high-passed gravity features g − LP_τ(g).
+pub const HIGH_PASS_S: [f64; 3] = [0.25, 0.5, 1.0];
 /// Offsets (points) of the payload-torque features.
 const TORQUE_AT: [isize; 2] = [0, 1];
 /// Offsets (points) of the network-correction features.
 const CORRECTION_AT: [isize; 3] = [-1, 0, 1];
 /// Features per joint: the payload torques with their saturating parts, the network's
 /// corrections (position and velocity), and the constant.
-pub const FEATURES: usize = TORQUE_AT.len() * (2 + SCALES.len()) + CORRECTION_AT.len() * 2 + 1;
+pub const FEATURES: usize =
+    TORQUE_AT.len() * (2 + SCALES.len()) + HIGH_PASS_S.len() + CORRECTION_AT.len() * 2 + 1;
 
 /// A payload head as stored in a model file (module docs).
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -138,6 +142,32 @@ pub fn unit_payload(com: [f64; 3], radius: f64) -> Payload {
     }
 }
 
+/// One joint's features (module docs): the payload torques [gravity, motion] at each of
+/// [`TORQUE_AT`] with the gravity's saturating parts, the high-passed gravity, the network's
+/// [position, velocity] correction at each of [`CORRECTION_AT`], and the constant.
+fn fill(
+    f: &mut [f64],
+    torques: [[f64; 2]; TORQUE_AT.len()],
+    hp: [f64; HIGH_PASS_S.len()],
+    corr: [[f64; 2]; CORRECTION_AT.len()],
+) {
+    let mut k = 0;
+    let mut put = |v: f64| {
+        f[k] = v;
+        k += 1;
+    };
+    for [g, m] in torques {
+        put(g);
+        put(m);
+        for s in SCALES {
+            put((g / s).tanh());
+        }
+    }
+    hp.into_iter().for_each(&mut put);
+    corr.into_iter().flatten().for_each(&mut put);
+    put(1.0);
+}
+
 impl HeadArm {
     /// The features of every joint at every point of `desired`, for `corrected` commands
     /// (the network's, lead, filter and goal blend applied): row-major, point t's joint j at
@@ -156,29 +186,40 @@ impl HeadArm {
                 self.bare.nq()
             )));
         }
+        if t_len == 0 {
+            return Ok(Vec::new());
+        }
         let torques = self.torques(desired)?;
+        // g − LP_τ(g), the low-pass started at rest on the first point's torque.
+        let mut lp: Vec<[f64; HIGH_PASS_S.len()]> =
+            (0..n).map(|j| [torques[j][0]; HIGH_PASS_S.len()]).collect();
+        let mut hp = vec![[0.0; HIGH_PASS_S.len()]; t_len * n];
+        for t in 0..t_len {
+            for j in 0..n {
+                let g = torques[t * n + j][0];
+                for (i, tau) in HIGH_PASS_S.iter().enumerate() {
+                    lp[j][i] += (desired.dt / tau).min(1.0) * (g - lp[j][i]);
+                    hp[t * n + j][i] = g - lp[j][i];
+                }
+            }
+        }
         let mut out = vec![0.0; t_len * n * FEATURES];
         let at = |t: usize, o: isize| (t as isize + o).clamp(0, t_len as isize - 1) as usize;
         for t in 0..t_len {
             for j in 0..n {
-                let f = &mut out[(t * n + j) * FEATURES..(t * n + j + 1) * FEATURES];
-                let mut k = 0;
-                for o in TORQUE_AT {
-                    let [g, m] = torques[at(t, o) * n + j];
-                    f[k] = g;
-                    f[k + 1] = m;
-                    for (i, s) in SCALES.iter().enumerate() {
-                        f[k + 2 + i] = (g / s).tanh();
-                    }
-                    k += 2 + SCALES.len();
-                }
-                for o in CORRECTION_AT {
+                let corr = CORRECTION_AT.map(|o| {
                     let r = at(t, o);
-                    f[k] = corrected.pos[(r, j)] - desired.pos[(r, j)];
-                    f[k + 1] = corrected.vel[(r, j)] - desired.vel[(r, j)];
-                    k += 2;
-                }
-                f[k] = 1.0;
+                    [
+                        corrected.pos[(r, j)] - desired.pos[(r, j)],
+                        corrected.vel[(r, j)] - desired.vel[(r, j)],
+                    ]
+                });
+                fill(
+                    &mut out[(t * n + j) * FEATURES..(t * n + j + 1) * FEATURES],
+                    TORQUE_AT.map(|o| torques[at(t, o) * n + j]),
+                    hp[t * n + j],
+                    corr,
+                );
             }
         }
         Ok(out)
@@ -211,25 +252,55 @@ impl HeadArm {
         Ok(out)
     }
 
-    /// Adds the head's offsets to `cmd`, the corrected commands for `desired`: w · φ to every
-    /// position, and the offsets' central difference (rad/s) to every velocity.
-    pub fn apply(&self, cmd: &mut Trajectory, desired: &Trajectory) -> Result<(), DeployError> {
+    /// Adds the head's offsets to `cmd`, the corrected commands for `desired` ending by
+    /// `blend`: w · φ to every position, blended over `blend`'s last samples (as the network's
+    /// correction is) onto the offset for holding the goal at rest (the features there with no
+    /// motion, no high-passed part and no correction), and the offsets' central difference
+    /// (rad/s) to every velocity.
+    pub fn apply(
+        &self,
+        cmd: &mut Trajectory,
+        desired: &Trajectory,
+        blend: &GoalBlend,
+    ) -> Result<(), DeployError> {
         let phi = self.features(desired, cmd)?;
         let (t_len, n) = (desired.len(), desired.dof());
-        let off: Vec<f64> = phi
+        let dot = |j: usize, f: &[f64]| -> f64 {
+            let w = &self.weights[j * FEATURES..(j + 1) * FEATURES];
+            f.iter().zip(w).map(|(f, w)| f * w).sum()
+        };
+        let mut off: Vec<f64> = phi
             .chunks_exact(FEATURES)
             .enumerate()
-            .map(|(k, f)| {
-                let w = &self.weights[(k % n) * FEATURES..(k % n + 1) * FEATURES];
-                f.iter().zip(w).map(|(f, w)| f * w).sum()
-            })
+            .map(|(k, f)| dot(k % n, f))
             .collect();
+        if t_len > 0 {
+            let goal = &phi[(t_len - 1) * n * FEATURES..];
+            let mut f = [0.0; FEATURES];
+            let k = blend.samples(desired).min(t_len);
+            for j in 0..n {
+                let g = goal[j * FEATURES];
+                let rest = [[g, 0.0]; TORQUE_AT.len()];
+                fill(
+                    &mut f,
+                    rest,
+                    [0.0; HIGH_PASS_S.len()],
+                    [[0.0; 2]; CORRECTION_AT.len()],
+                );
+                let rest = dot(j, &f);
+                for t in t_len - k..t_len {
+                    let o = &mut off[t * n + j];
+                    *o = rest + GoalBlend::kept(t, t_len, k) * (*o - rest);
+                }
+            }
+        }
         for t in 0..t_len {
             let (a, b) = (t.saturating_sub(1), (t + 1).min(t_len - 1));
             for j in 0..n {
                 cmd.pos[(t, j)] += off[t * n + j];
                 if b > a {
-                    cmd.vel[(t, j)] += (off[b * n + j] - off[a * n + j]) / ((b - a) as f64 * cmd.dt);
+                    cmd.vel[(t, j)] +=
+                        (off[b * n + j] - off[a * n + j]) / ((b - a) as f64 * cmd.dt);
                 }
             }
         }

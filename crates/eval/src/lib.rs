@@ -38,9 +38,9 @@ pub use experiments::{
 pub use geometry::OrientedBox;
 pub use report::{write_report, REPORT_MD, RESULTS_JSON};
 pub use results::{
-    AdaptationLimits, AdaptationRow, AdaptationSummary, BlendPoint, HeadStats, Improvement, KindRow,
-    KindsSummary, LookaheadRow, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial, Results,
-    RunInfo, SeedSpread, SpeedRow, TuneRow,
+    AdaptationLimits, AdaptationRow, AdaptationSummary, BlendPoint, HeadStats, Improvement,
+    KindRow, KindsSummary, LookaheadRow, MethodSummary, PayloadRow, PregraspSummary, PregraspTrial,
+    Results, RunInfo, SeedSpread, SpeedRow, TuneRow,
 };
 pub use schedule::{train_all, Job, Learned, Trained};
 pub use simulate::{simulate, Metrics, Simulated};

@@ -1,7 +1,8 @@
 //! The payload-adaptation study at tiny scale (a minute of logs, a few epochs): its baseline
 //! and unadapted numbers are the payload table's on the same motions, its logs are the
 //! training generator's, and the fine-tuned file starts from the base, keeps its FIN and
-//! improves on the payload logs; its limits are the ILC oracle's on the same motions and
+//! improves on the payload logs; the payload head is the base with a head, better with the
+//! payload than the base; its limits are the ILC oracle's on the same motions and
 //! plants, rebuilt here from `ilc::learn` and the simulator.
 
 mod common;
@@ -127,6 +128,28 @@ fn a_minute_of_payload_logs_fine_tunes_fin_dwh_and_is_scored_like_the_payload_ta
     let table = payload_table(&setup, &adapted, &motions, &[1.1, 0.0]).unwrap();
     assert_eq!(row.payload, table[1].pos);
     assert_eq!(row.no_payload, table[3].pos);
+
+    // The payload head: the base's network, lead and blend with a head, scored the same way,
+    // and better with the payload than the unadapted model.
+    let head = ModelFile::load(&dir.path().join("fin_dwh_head_1min.safetensors")).unwrap();
+    let mut network = head.clone();
+    network.robot.payload_head = None;
+    let saved = ModelFile::load(&dir.path().join("fin_dwh.safetensors")).unwrap();
+    assert!(network == saved, "only the head is new");
+    let with_head = Methods {
+        fin_dwh: Some(&head),
+        ..Methods::default()
+    };
+    let table = payload_table(&setup, &with_head, &motions, &[1.1, 0.0]).unwrap();
+    let stats = row.head.expect("the study fits a head");
+    assert_eq!(stats.payload, table[1].pos);
+    assert_eq!(stats.no_payload, table[3].pos);
+    assert!(
+        stats.payload.mean < a.unadapted_payload.mean,
+        "{:?} !< {:?}",
+        stats.payload,
+        a.unadapted_payload
+    );
 
     // The fine-tuned file: from the base, its FIN untouched, better on the payload logs than
     // the base was before the first step.

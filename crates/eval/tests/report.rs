@@ -636,7 +636,8 @@ fn method_summary_with_improvement(f: f64) -> MethodSummary {
 /// payload error 50 % above it, 5 minutes 18 % above (inside the 20 %). With the
 /// payload the baseline → ILC gap is 0.09 − 0.02 = 0.07 rad, so the unadapted model closes
 /// 43 % of it, 1 minute 64 % and 5 minutes 78 %; without it the gap is 0.08 − 0.01 and the
-/// unadapted model closes 71 %.
+/// unadapted model closes 71 %. The 5-minute payload head (0.033 rad) is 10 % above the
+/// reference and closes 81 % of the payload gap; without the payload (0.07) it is 133 % above.
 fn adaptation() -> AdaptationSummary {
     let row = |minutes: f64, trajectories, payload: f64, no_payload: f64| AdaptationRow {
         minutes,
@@ -645,7 +646,13 @@ fn adaptation() -> AdaptationSummary {
         best_epoch: 31,
         payload: st(payload, 0.002),
         no_payload: st(no_payload, 0.001),
+        head: None,
     };
+    let mut five = row(5.0, 90, 0.0354, 0.0306);
+    five.head = Some(eval::HeadStats {
+        payload: st(0.033, 0.002),
+        no_payload: st(0.07, 0.003),
+    });
     AdaptationSummary {
         payload_kg: 1.1,
         n: 20,
@@ -653,7 +660,7 @@ fn adaptation() -> AdaptationSummary {
         baseline_payload: st(0.09, 0.01),
         unadapted_payload: st(0.06, 0.004),
         unadapted_no_payload: st(0.03, 0.001),
-        rows: vec![row(1.0, 18, 0.045, 0.0297), row(5.0, 90, 0.0354, 0.0306)],
+        rows: vec![row(1.0, 18, 0.045, 0.0297), five],
         limits: Some(eval::AdaptationLimits {
             ilc_payload: st(0.02, 0.001),
             ilc_no_payload: st(0.01, 0.001),
@@ -674,11 +681,12 @@ fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_loa
     results.adaptation = Some(adaptation());
     write_report(dir.path(), &results, None).unwrap();
     let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
-    assert!(md.contains("### Payload adaptation: FIN-DWH fine-tuned on 1.1 kg logs"));
+    assert!(md.contains("### Payload adaptation: FIN-DWH adapted to 1.1 kg logs"));
     for row in [
         "| 0 (unadapted) | — | — | 0.0600±0.0040 | 43% | 100% above | 0.0300±0.0010 | — |",
-        "| 1 | 18 | 40 (31) | 0.0450±0.0020 | 64% | 50% above | 0.0297±0.0010 | 1% below |",
-        "| 5 | 90 | 40 (31) | 0.0354±0.0020 | 78% | 18% above | 0.0306±0.0010 | 2% above |",
+        "| 1 | 18 | fine-tune, 40 epochs (kept 31) | 0.0450±0.0020 | 64% | 50% above | 0.0297±0.0010 | 1% below |",
+        "| 5 | 90 | fine-tune, 40 epochs (kept 31) | 0.0354±0.0020 | 78% | 18% above | 0.0306±0.0010 | 2% above |",
+        "| 5 | 90 | payload head | 0.0330±0.0020 | 81% | 10% above | 0.0700±0.0030 | 133% above |",
         "| ILC (oracle, not deployable) | — | — | 0.0200±0.0010 | 100% | 33% below | 0.0100±0.0010 | 67% below |",
         "the unadapted FIN-DWH closes 71% of the no-payload baseline → ILC gap (0.0800 → 0.0100 rad)",
         "each model's share of the gap with the payload (0.0900 → 0.0200 rad)",
@@ -686,7 +694,9 @@ fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_loa
         assert!(md.contains(row), "REPORT.md lacks {row}:\n{md}");
     }
     assert!(
-        md.contains("after 5 minutes: **met** (18% above it)"),
+        md.contains(
+            "after 5 minutes: fine-tune **met** (18% above it); payload head **met** (10% above it)."
+        ),
         "{md}"
     );
     let json = std::fs::read_to_string(dir.path().join("results.json")).unwrap();
@@ -699,9 +709,9 @@ fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_loa
     results.adaptation = Some(a);
     write_report(dir.path(), &results, None).unwrap();
     let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
-    assert!(md.contains("**not met** (20% above it)"), "{md}");
+    assert!(md.contains("fine-tune **not met** (20% above it)"), "{md}");
     assert!(
-        md.contains("| 5 | 90 | 40 (31) | 0.0361±0.0020 | — | 20% above |"),
+        md.contains("| 5 | 90 | fine-tune, 40 epochs (kept 31) | 0.0361±0.0020 | — | 20% above |"),
         "{md}"
     );
     assert!(!md.contains("ILC (oracle, not deployable) | — | —"), "{md}");
@@ -715,6 +725,14 @@ fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_loa
     let e = write_report(&dir.path().join("nan"), &results, None).unwrap_err();
     assert!(
         matches!(&e, EvalError::NonFinite { field, .. } if field == "adaptation.rows[1].no_payload.ci95"),
+        "{e}"
+    );
+    let mut nan = adaptation();
+    nan.rows[1].head.as_mut().unwrap().payload.mean = f64::NAN;
+    results.adaptation = Some(nan);
+    let e = write_report(&dir.path().join("nan_head"), &results, None).unwrap_err();
+    assert!(
+        matches!(&e, EvalError::NonFinite { field, .. } if field == "adaptation.rows[1].head.payload.mean"),
         "{e}"
     );
     let mut nan = adaptation();

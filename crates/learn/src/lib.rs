@@ -29,7 +29,7 @@ pub mod train;
 pub use config::TrainConfig;
 pub use error::LearnError;
 pub use nets::Graph;
-pub use payload::{fit_payload_head, HeadPlan};
+pub use payload::{fit_payload_head, HeadFit, HeadPlan};
 pub use train::{
     finetune, fit, prepare, prepare_finetune, resume, train, Epoch, Prepared, ProgressFn,
     RunOptions,

@@ -32,6 +32,18 @@ pub struct HeadPlan {
     pub radius: f64,
 }
 
+/// A fitted head and how well it explains the logs.
+#[derive(Clone, Debug)]
+pub struct HeadFit {
+    /// The base model with the head.
+    pub model: ModelFile,
+    /// Logged points the fit used (every joint at each).
+    pub points: usize,
+    /// Root mean square of the position residual over all points and joints (rad): before
+    /// the head (sent minus the network's corrected command) and after it.
+    pub rms: [f64; 2],
+}
+
 /// `base` (an inverse model) with a payload head fitted to `data` (logs recorded with the
 /// payload; same robot, joints and period). Any head `base` already has is replaced, and the
 /// residual is taken against `base`'s network alone.
@@ -39,7 +51,7 @@ pub fn fit_payload_head(
     base: &ModelFile,
     data: &Dataset,
     plan: &HeadPlan,
-) -> Result<ModelFile, LearnError> {
+) -> Result<HeadFit, LearnError> {
     if !base.arch.is_inverse() {
         return Err(deploy::DeployError::ForwardModel { arch: base.arch }.into());
     }
@@ -58,6 +70,7 @@ pub fn fit_payload_head(
     let mut ata = vec![DMatrix::<f64>::zeros(FEATURES, FEATURES); n];
     let mut atb = vec![DVector::<f64>::zeros(FEATURES); n];
     let mut points = 0usize;
+    let mut rss = 0.0;
     for (i, rec) in data.records.iter().enumerate() {
         let t_len = rec.desired.len();
         if rec.achieved.len() < t_len || rec.command.len() < t_len {
@@ -88,6 +101,7 @@ pub fn fit_payload_head(
                 );
                 ata[j].ger(1.0, &x, &x, 1.0);
                 atb[j].axpy(r, &x, 1.0);
+                rss += r * r;
             }
         }
         points += t_len;
@@ -98,8 +112,10 @@ pub fn fit_payload_head(
         )));
     }
     let mut weights = Vec::with_capacity(n * FEATURES);
+    let mut rss_after = rss;
     for (j, (a, b)) in ata.into_iter().zip(&atb).enumerate() {
         let ridge = RIDGE * a.trace() / FEATURES as f64;
+        let a_plain = a.clone();
         let a = a + DMatrix::identity(FEATURES, FEATURES) * ridge;
         let w = a.cholesky().map(|c| c.solve(b)).ok_or_else(|| {
             LearnError::Data(format!(
@@ -113,10 +129,17 @@ pub fn fit_payload_head(
                 base.joints[j]
             )));
         }
+        // Σ (r − w·φ)² = Σ r² − 2 w·(Φᵀr) + wᵀ(ΦᵀΦ)w, from the normal equations' sums.
+        rss_after += -2.0 * w.dot(b) + (&a_plain * &w).dot(&w);
         weights.extend(w.iter());
     }
-    let mut out = base.clone();
-    out.robot.payload_head = Some(PayloadHead { weights, ..head });
-    out.check()?;
-    Ok(out)
+    let mut model = base.clone();
+    model.robot.payload_head = Some(PayloadHead { weights, ..head });
+    model.check()?;
+    let count = (points * n) as f64;
+    Ok(HeadFit {
+        model,
+        points,
+        rms: [(rss / count).sqrt(), (rss_after.max(0.0) / count).sqrt()],
+    })
 }

@@ -10,6 +10,10 @@
 //! payload.fsd --init model.safetensors --out tuned.safetensors`): its weights, standardisation
 //! and (FIN-DWH) frozen FIN are the start, the options default to `TrainConfig::finetune`, and
 //! the written file records the initial file's SHA-256.
+//!
+//! `--init` with `--payload-head` fits a payload head to the data instead (deploy::payload:
+//! a linear correction on the payload's own torques, fitted by least squares, the network
+//! unchanged), for logs recorded with a payload the initial model was trained without.
 
 use deploy::{Arch, DeployError, ModelFile};
 use learn::{Epoch, LearnError, RunOptions, TrainConfig};
@@ -89,6 +93,29 @@ pub struct Args {
     /// Continue from the checkpoint `<out>.ckpt` when it exists.
     #[arg(long)]
     resume: bool,
+    /// With --init: instead of training, fit a payload head to --data (logs recorded with a
+    /// payload the --init model was trained without) by least squares, and write --init with
+    /// it (deploy::payload). The network is unchanged; the head needs the arm's dynamics, from
+    /// the built-in arm the data names, or from --urdf.
+    #[arg(long, requires = "init")]
+    payload_head: bool,
+    /// --payload-head: the arm's URDF, when the data's robot is not built in (with --base
+    /// and --tip).
+    #[arg(long, requires_all = ["payload_head", "base", "tip"])]
+    urdf: Option<PathBuf>,
+    /// Base link of the chain in --urdf.
+    #[arg(long)]
+    base: Option<String>,
+    /// Tip link of the chain in --urdf.
+    #[arg(long)]
+    tip: Option<String>,
+    /// --payload-head: the payload's centre of mass in the end-effector frame (m), `x,y,z`.
+    #[arg(long, requires = "payload_head", value_delimiter = ',', num_args = 3,
+          default_values_t = [0.0, 0.0, 0.0])]
+    payload_com: Vec<f64>,
+    /// --payload-head: radius (m) of the solid sphere the payload's inertia is taken from.
+    #[arg(long, requires = "payload_head", default_value_t = 0.0)]
+    payload_radius: f64,
     /// No progress output.
     #[arg(long)]
     quiet: bool,
@@ -120,6 +147,65 @@ pub enum TrainCmdError {
     },
     #[error("--out {0} is the model given with --init")]
     OutIsInit(PathBuf),
+    #[error(transparent)]
+    Robot(#[from] robot::RobotError),
+    #[error(
+        "--payload-head: the data's robot `{0}` is not built in; give its chain with --urdf, \
+         --base and --tip"
+    )]
+    NoArm(String),
+    #[error("--payload-head: the arm's joints {arm:?} are not the data's {data:?}")]
+    ArmJoints { arm: Vec<String>, data: Vec<String> },
+    #[error("--payload-com {0:?} m: need three finite values")]
+    BadCom(Vec<f64>),
+}
+
+/// The arm for `--payload-head`: `--urdf`'s chain, or the built-in arm the data names.
+fn head_arm(args: &Args, data: &Dataset) -> Result<robot::Model, TrainCmdError> {
+    let arm = match (&args.urdf, &args.base, &args.tip) {
+        (Some(urdf), Some(base), Some(tip)) => robot::Model::from_urdf_file(urdf, base, tip)?,
+        _ => robot::Model::built_in(&data.meta.robot)
+            .ok_or_else(|| TrainCmdError::NoArm(data.meta.robot.clone()))?,
+    };
+    if arm.joint_names() != data.meta.joints.as_slice() {
+        return Err(TrainCmdError::ArmJoints {
+            arm: arm.joint_names().to_vec(),
+            data: data.meta.joints.clone(),
+        });
+    }
+    Ok(arm)
+}
+
+/// `--payload-head`: fits the head to `data` for `init` and writes it to `--out`.
+fn payload_head(args: &Args, data: &Dataset, init: &ModelFile) -> Result<(), TrainCmdError> {
+    let com: [f64; 3] = match args.payload_com.as_slice() {
+        [x, y, z] if [x, y, z].iter().all(|v| v.is_finite()) => [*x, *y, *z],
+        other => return Err(TrainCmdError::BadCom(other.to_vec())),
+    };
+    let plan = learn::HeadPlan {
+        arm: head_arm(args, data)?.spec(),
+        com,
+        radius: args.payload_radius,
+    };
+    let fit = learn::fit_payload_head(init, data, &plan).map_err(|e| match e {
+        LearnError::InitMismatch { .. } | LearnError::Deploy(_) => TrainCmdError::InInit {
+            path: args.init.clone().unwrap_or_default(),
+            source: e,
+        },
+        e => in_data(args, e),
+    })?;
+    fit.model.save(&args.out)?;
+    println!(
+        "payload head: {} joints × {} features from {} logged points; position residual RMS \
+         {:.4} → {:.4} rad -> {}",
+        init.joints.len(),
+        deploy::payload::FEATURES,
+        fit.points,
+        fit.rms[0],
+        fit.rms[1],
+        args.out.display()
+    );
+    Ok(())
 }
 
 /// What is wrong with the data or the options is named with the dataset's file.
@@ -161,6 +247,9 @@ pub fn run(args: &Args) -> Result<(), TrainCmdError> {
     let data = Dataset::load(&args.data)?;
     let fin = args.fin.as_deref().map(ModelFile::load).transpose()?;
     let init = args.init.as_deref().map(ModelFile::load).transpose()?;
+    if let (true, Some(init)) = (args.payload_head, &init) {
+        return payload_head(args, &data, init);
+    }
     let base = if args.quick {
         TrainConfig::quick(args.model)
     } else if args.fast {

@@ -180,7 +180,9 @@ fn payload_head(
         method: format!("payload head on {minutes} min"),
         source: Box::new(source),
     };
-    let model = learn::fit_payload_head(base, data, &plan).map_err(learn_err)?;
+    let model = learn::fit_payload_head(base, data, &plan)
+        .map_err(learn_err)?
+        .model;
     let out = work.join(format!("fin_dwh_head_{minutes}min.safetensors"));
     model
         .save(&out)

@@ -84,7 +84,7 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
     let reference = a.unadapted_no_payload.mean;
     let _ = writeln!(
         out,
-        "### Payload adaptation: FIN-DWH fine-tuned on {} kg logs\n",
+        "### Payload adaptation: FIN-DWH adapted to {} kg logs\n",
         a.payload_kg
     );
     let _ = writeln!(
@@ -141,9 +141,9 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
             versus(err, reference)
         )
     };
-    let head = r
-        .head
-        .map_or(String::new(), |h| format!("; payload head {}", verdict(h.payload.mean)));
+    let head = r.head.map_or(String::new(), |h| {
+        format!("; payload head {}", verdict(h.payload.mean))
+    });
     let _ = writeln!(
         out,
         "\nTarget (issue 13): within {:.0}% of the no-payload error after {TARGET_MINUTES} minutes: fine-tune {}{head}.\n",
