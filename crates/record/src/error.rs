@@ -17,8 +17,8 @@ pub enum RecordError {
     /// The target of a write exists and is not a regular file (a FIFO, a device, a directory).
     #[error("refusing to write {}: it exists and is {kind}, not a regular file", path.display())]
     NotRegular { path: PathBuf, kind: &'static str },
-    /// A dataset file is malformed.
-    #[error("dataset {}: field `{field}`: {message}", path.display())]
+    /// A dataset (or, through `record::tensors`, a model) file is malformed.
+    #[error("{}: field `{field}`: {message}", path.display())]
     Format {
         path: PathBuf,
         field: String,
