@@ -18,20 +18,29 @@
 //! - also for o in 0 and 1, tanh(g_j / s) for s in [`SCALES`] (N m), so the fit can model how
 //!   much of a static load the inner controller's clamped integral still holds. This is a
 //!   basis, so no gains need to be known;
+//! - g_j − LP_τ(g_j) for τ in [`HIGH_PASS_S`] (s), the gravity torque minus its first-order
+//!   low-pass along the trajectory (started at the first point): what an inner integral that
+//!   *can* hold the load has not yet taken over (Sawyer's holds 2 kg; Baxter's cannot);
 //! - for o in −1, 0 and 1, the network's own correction (command minus desired; the position
 //!   correction in rad, the velocity correction in rad/s). A heavier arm needs a larger and
 //!   differently timed version of the correction the network learned without the payload;
 //! - 1: what is left of the static offset.
 //!
-//! Points before the first or after the last one repeat the end points. The velocity command
-//! gets the central difference of the position offsets (rad/s): one-sided at the ends.
+//! Points before the first or after the last one repeat the end points. Over the goal blend's
+//! last samples (the model's [`GoalBlend`], as the network's correction is blended) the offset
+//! fades onto the offset for *holding* the goal: the features there with no motion, no
+//! high-passed part and no correction. The inner controller holds the final command until the
+//! arm settles, so what is left there must be a rest offset: where the integral holds the load
+//! the fit makes it small, where it cannot (Baxter) it is the sag. The velocity command gets
+//! the central difference of the offsets (rad/s): one-sided at the ends.
 //!
 //! **Where it runs.** [`crate::feedforward()`] applies the head after the goal blend and the
 //! matching acceleration, and before the limit check, at every point, the first one
 //! included. Matching the acceleration to the head's offsets too would make the inner
 //! controller's inverse dynamics accelerate a load offset as if it were motion: on Baxter's
-//! adaptation study that tracked worse (0.0255 against 0.0232 rad). The arm needs the head's offset to hold the goal, and also to hold the start,
-//! where it rests before the motion. The stream ([`crate::Stepper`]) refuses a model with a
+//! adaptation study that tracked worse (0.0255 against 0.0232 rad). The arm needs the head's
+//! offset to hold the goal, and also to hold the start, where it rests before the motion. The
+//! stream ([`crate::Stepper`]) refuses a model with a
 //! head, because its features need whole-trajectory RNEA. A model with a head is meant for
 //! the arm carrying the payload: without the payload, use the model it was fitted on.
 //!
@@ -63,8 +72,9 @@ pub const FEATURES: usize =
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PayloadHead {
-    /// The arm whose dynamics give the payload torques. It is carried in the file, so a
-    /// deployed model needs no URDF; its joints are the model's.
+    /// The arm whose dynamics give the payload torques, under standard gravity (9.81 m/s²
+    /// along the base's −z; a robot description has no gravity of its own). It is carried in
+    /// the file, so a deployed model needs no URDF; its joints are the model's.
     pub arm: RobotSpec,
     /// The payload's centre of mass in the end-effector frame (m).
     pub com: [f64; 3],
