@@ -1,22 +1,15 @@
 //! `Model::spec` inverts `Model::from_spec`: the built-in arms rebuilt from their own spec (also
 //! after a trip through TOML and JSON) give the same torques, frames, limits and names.
 
+mod common;
+
 use nalgebra::{Matrix3, Vector3};
 use robot::{fk, rnea, Data, JointKind, Model, Payload, RobotSpec};
 use std::f64::consts::PI;
 
-/// SplitMix64: a few lines of deterministic randomness, so the test needs no RNG crate.
-struct Rng(u64);
+use common::Rng;
 
 impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
     /// Uniform in [-r, r].
     fn symmetric(&mut self, r: f64) -> f64 {
         r * (2.0 * self.uniform() - 1.0)
