@@ -126,6 +126,12 @@ impl PayloadHead {
         if !(self.radius.is_finite() && self.radius >= 0.0) {
             return Err(bad(format!("radius {} m, need ≥ 0", self.radius)));
         }
+        // The file's metadata is JSON, which has no infinity: an arm with an infinite limit
+        // (other than a continuous joint's) would be written and then fail to load.
+        serde_json::to_string(&self.arm)
+            .ok()
+            .and_then(|j| serde_json::from_str::<RobotSpec>(&j).ok())
+            .ok_or_else(|| bad("arm: a limit is infinite, which JSON cannot hold".into()))?;
         let bare = Model::from_spec(&self.arm).map_err(|e| bad(format!("arm: {e}")))?;
         if bare.joint_names() != joints {
             return Err(bad(format!(

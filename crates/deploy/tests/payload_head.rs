@@ -185,6 +185,10 @@ fn bad_heads_are_refused_naming_the_field() {
         ("com", Box::new(|h| h.com[1] = f64::INFINITY)),
         ("radius -1", Box::new(|h| h.radius = -1.0)),
         (
+            "a limit is infinite",
+            Box::new(|h| h.arm.joints[2].limit.as_mut().unwrap().velocity = f64::INFINITY),
+        ),
+        (
             "arm joints",
             Box::new(|h| h.arm.joints.iter_mut().for_each(|j| j.name.push('x'))),
         ),
