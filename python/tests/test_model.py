@@ -404,3 +404,27 @@ def test_window_lays_out_points_and_refuses_bad_shapes():
         foresight.window(pos[0], vel[0], acc[0])
     with pytest.raises(ValueError, match=r"^vel has shape \(1, 3, 7\); it must be 2-D"):
         foresight.window(pos[:3], vel[None, :3], acc[:3])
+
+
+# A payload head (`foresight train --init --payload-head`): batch feed-forward applies it as the
+# command does; the stream refuses it.
+
+
+def test_a_payload_head_shifts_the_commands_as_the_command_does_and_the_stream_refuses_it(cli, model_path, tmp_path):
+    logs, head = tmp_path / "payload.fsd", tmp_path / "head.safetensors"
+    run(cli, "collect", "--minutes", "1", "--seed", "4", "--payload", "1.1", "--out", logs)
+    p = run(cli, "train", "--model", "fin-dwh", "--data", logs, "--init", model_path, "--payload-head", "--out", head)
+    rms = re.search(r"RMS (\d+\.\d+) → (\d+\.\d+) rad", p.stdout)
+    assert rms and float(rms[2]) < float(rms[1]), p.stdout
+    pos, vel, acc = desired()
+    plain, headed = foresight.Model(model_path), foresight.Model(head)
+    bp, _, _, _ = plain.feedforward(pos, vel, acc)
+    hp, hv, ha, _ = headed.feedforward(pos, vel, acc)
+    want_p, want_v, want_a, _ = cli_feedforward(cli, head, tmp_path, pos, vel, acc)
+    assert np.array_equal(hp, want_p) and np.array_equal(hv, want_v) and np.array_equal(ha, want_a)
+    # The payload sags the arm: the head moves the commands by more than a milliradian.
+    assert np.abs(hp - bp).max() > 1e-3
+    for j, lim in enumerate(headed.limits):
+        assert np.all((lim["lower"] <= hp[:, j]) & (hp[:, j] <= lim["upper"]))
+    with pytest.raises(ValueError, match="payload head"):
+        headed.stream()

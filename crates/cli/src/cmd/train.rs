@@ -110,7 +110,7 @@ pub struct Args {
     #[arg(long)]
     tip: Option<String>,
     /// --payload-head: the payload's centre of mass in the end-effector frame (m), `x,y,z`.
-    #[arg(long, requires = "payload_head", value_delimiter = ',', num_args = 3,
+    #[arg(long, requires = "payload_head", value_delimiter = ',',
           default_values_t = [0.0, 0.0, 0.0])]
     payload_com: Vec<f64>,
     /// --payload-head: radius (m) of the solid sphere the payload's inertia is taken from.
@@ -158,6 +158,8 @@ pub enum TrainCmdError {
     ArmJoints { arm: Vec<String>, data: Vec<String> },
     #[error("--payload-com {0:?} m: need three finite values")]
     BadCom(Vec<f64>),
+    #[error("--payload-radius {0} m: need a finite value ≥ 0")]
+    BadRadius(f64),
 }
 
 /// The arm for `--payload-head`: `--urdf`'s chain, or the built-in arm the data names.
@@ -182,10 +184,25 @@ fn payload_head(args: &Args, data: &Dataset, init: &ModelFile) -> Result<(), Tra
         [x, y, z] if [x, y, z].iter().all(|v| v.is_finite()) => [*x, *y, *z],
         other => return Err(TrainCmdError::BadCom(other.to_vec())),
     };
+    let radius = args.payload_radius;
+    if !(radius.is_finite() && radius >= 0.0) {
+        return Err(TrainCmdError::BadRadius(radius));
+    }
+    if init.arch != args.model {
+        return Err(TrainCmdError::InInit {
+            path: args.init.clone().unwrap_or_default(),
+            source: LearnError::InitMismatch {
+                field: "architecture",
+                init: init.arch.to_string(),
+                what: "the requested model",
+                want: args.model.to_string(),
+            },
+        });
+    }
     let plan = learn::HeadPlan {
         arm: head_arm(args, data)?.spec(),
         com,
-        radius: args.payload_radius,
+        radius,
     };
     let fit = learn::fit_payload_head(init, data, &plan).map_err(|e| match e {
         LearnError::InitMismatch { .. } | LearnError::Deploy(_) => TrainCmdError::InInit {
