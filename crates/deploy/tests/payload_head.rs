@@ -115,7 +115,10 @@ fn a_constant_weight_offsets_every_position_and_no_velocity() {
     let (b, _) = deploy::feedforward(&headed, &d, arm.limits()).unwrap();
     for t in 0..d.len() {
         for j in 0..7 {
-            assert!((b.pos[(t, j)] - a.pos[(t, j)] - 0.01).abs() < 1e-12, "({t}, {j})");
+            assert!(
+                (b.pos[(t, j)] - a.pos[(t, j)] - 0.01).abs() < 1e-12,
+                "({t}, {j})"
+            );
             assert!((b.vel[(t, j)] - a.vel[(t, j)]).abs() < 1e-9, "({t}, {j})");
             assert_eq!(b.acc[(t, j)], a.acc[(t, j)], "({t}, {j})");
         }
@@ -134,7 +137,10 @@ fn a_weight_on_the_correction_scales_it_and_fades_onto_the_rest_offset_at_the_go
     let (cmd, _) = deploy::feedforward(&headed, &d, arm.limits()).unwrap();
     let (base, _) = deploy::feedforward(&net, &d, arm.limits()).unwrap();
     let blend = net.goal_blend().samples(&d);
-    assert!(blend < d.len() - 2, "the test needs points before the blend");
+    assert!(
+        blend < d.len() - 2,
+        "the test needs points before the blend"
+    );
     for t in 0..d.len() - blend {
         for j in 0..7 {
             let want = 0.5 * (corrected.pos[(t, j)] - d.pos[(t, j)]);
@@ -179,8 +185,12 @@ fn a_head_survives_the_file_and_its_commands_stay_inside_the_limits() {
 #[test]
 fn bad_heads_are_refused_naming_the_field() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: Vec<(&str, Box<dyn Fn(&mut PayloadHead)>)> = vec![
-        ("weights for 7 joints", Box::new(|h| h.weights.pop().map(drop).unwrap())),
+    type Spoil = Box<dyn Fn(&mut PayloadHead)>;
+    let cases: Vec<(&str, Spoil)> = vec![
+        (
+            "weights for 7 joints",
+            Box::new(|h| h.weights.pop().map(drop).unwrap()),
+        ),
         ("weight 5 is NaN", Box::new(|h| h.weights[5] = f64::NAN)),
         ("com", Box::new(|h| h.com[1] = f64::INFINITY)),
         ("radius -1", Box::new(|h| h.radius = -1.0)),
@@ -216,7 +226,10 @@ fn bad_heads_are_refused_naming_the_field() {
     bytes[at..at + to.len()].copy_from_slice(to);
     std::fs::write(&path, &bytes).unwrap();
     let e = ModelFile::load(&path).unwrap_err().to_string();
-    assert!(e.contains("spoilt.safetensors") && e.contains("radius"), "{e}");
+    assert!(
+        e.contains("spoilt.safetensors") && e.contains("radius"),
+        "{e}"
+    );
 }
 
 #[test]
