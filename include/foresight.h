@@ -111,8 +111,9 @@ int32_t fs_model_limit(const struct FsModel *model, size_t joint, struct FsJoint
 // `cmd_vel` and `cmd_acc` receive the commands in the same layout. Unless `raw`, the learned
 // correction is advanced by the model's lead (`lead_s`), the commands are smoothed
 // (Savitzky–Golay), blended onto the goal, given the acceleration that matches
-// the velocity command (θ̈d + d/dt(θ̇f − θ̇d), for the controller's inverse dynamics) and
-// clamped into the model's joint limits, and
+// the velocity command (θ̈d + d/dt(θ̇f − θ̇d), for the controller's inverse dynamics), given
+// the model's payload head's offsets when it has one, and clamped into the model's joint
+// limits, and
 // `*clamped` (when not NULL) receives the number of clamped values; `raw` gives the network's
 // output alone (`*clamped` = 0, `cmd_acc` = `acc`), not clamped but refused with `FS_ERR_INVALID` when a value
 // lies outside the joint limits. Allocates: call it outside a real-time loop.
@@ -132,7 +133,8 @@ int32_t fs_feedforward(const struct FsModel *model,
                        size_t *clamped);
 
 // A stepper at rest for `model` into `*out`, clamping into the model's joint limits. Refuses
-// a forward model (`FS_ERR_FORWARD_MODEL`).
+// a forward model (`FS_ERR_FORWARD_MODEL`) and a model with a payload head, whose features
+// need the whole trajectory (`FS_ERR_INVALID`: use `fs_feedforward`).
 //
 // # Safety
 // `model` is NULL or a live model; `out` is NULL or writable. On success `*out` owns the

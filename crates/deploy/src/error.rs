@@ -65,6 +65,13 @@ pub enum DeployError {
         /// The model's architecture.
         arch: Arch,
     },
+    /// The stream was asked of a model whose commands need the whole trajectory (a payload
+    /// head, [`crate::payload`]): use batch feed-forward.
+    #[error(
+        "the model has a payload head, whose features need the whole trajectory: use \
+         feed-forward on the trajectory (batch), not the stream"
+    )]
+    NotStreamable,
     /// A command that is not to be clamped (raw output) lies outside its joint's limits.
     #[error(
         "{what} of joint `{joint}` at sample {row} is {value}, outside its limits [{lo}, {hi}]"

@@ -229,11 +229,7 @@ impl Stepper {
             return Err(DeployError::ForwardModel { arch: net.arch() });
         }
         if net.payload_head().is_some() {
-            return Err(DeployError::Data(
-                "the model has a payload head, whose features need the whole trajectory: \
-                 use feed-forward on the trajectory (batch), not the stream"
-                    .into(),
-            ));
+            return Err(DeployError::NotStreamable);
         }
         let n = net.joints().len();
         if limits.len() != n {

@@ -237,6 +237,7 @@ fn the_stream_refuses_a_model_with_a_head() {
     let m = model(only(CONSTANT, 0.0));
     let limits = m.robot.limits.clone();
     let e = Stepper::new(Net::new(&m).unwrap(), limits).unwrap_err();
+    assert!(matches!(e, DeployError::NotStreamable), "{e}");
     assert!(e.to_string().contains("payload head"), "{e}");
 }
 
