@@ -150,7 +150,7 @@ impl PayloadHead {
 }
 
 /// A 1 kg solid sphere of `radius` (m) centred at `com` (m, end-effector frame).
-pub fn unit_payload(com: [f64; 3], radius: f64) -> Payload {
+fn unit_payload(com: [f64; 3], radius: f64) -> Payload {
     Payload {
         mass: 1.0,
         com: com.into(),
