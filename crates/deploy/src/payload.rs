@@ -63,8 +63,8 @@ pub const HIGH_PASS_S: [f64; 3] = [0.25, 0.5, 1.0];
 const TORQUE_AT: [isize; 2] = [0, 1];
 /// Offsets (points) of the network-correction features.
 const CORRECTION_AT: [isize; 3] = [-1, 0, 1];
-/// Features per joint: the payload torques with their saturating parts, the network's
-/// corrections (position and velocity), and the constant.
+/// Features per joint: the payload torques with their saturating parts, the high-passed
+/// gravity torques, the network's corrections (position and velocity), and the constant.
 pub const FEATURES: usize =
     TORQUE_AT.len() * (2 + SCALES.len()) + HIGH_PASS_S.len() + CORRECTION_AT.len() * 2 + 1;
 
@@ -94,7 +94,8 @@ impl PartialEq for PayloadHead {
     }
 }
 
-/// The head ready to run: the arm with a 1 kg payload and without it, and their workspaces.
+/// The head ready to run: the arm with a 1 kg payload and without it (each call makes its own
+/// RNEA workspaces: batch feed-forward allocates anyway), and the weights.
 #[derive(Clone, Debug)]
 pub struct HeadArm {
     loaded: Model,
