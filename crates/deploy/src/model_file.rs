@@ -44,7 +44,7 @@ use crate::arch::{Arch, FIN_PREFIX};
 use crate::error::DeployError;
 use crate::norm::Norm;
 use crate::params::{Param, Params};
-use crate::payload::PayloadHead;
+use crate::payload::{HeadArm, PayloadHead};
 use crate::window::check_lookahead;
 use record::{tensors, GoalBlend};
 use robot::JointLimit;
@@ -376,6 +376,12 @@ impl ModelFile {
 
     /// Consistency of sizes, finiteness of every weight and statistic, and sane limits.
     pub fn check(&self) -> Result<(), DeployError> {
+        self.check_built().map(drop)
+    }
+
+    /// [`ModelFile::check`], giving back the payload head it built to check it, so that
+    /// [`crate::Net::new`] does not build the head's arm a second time.
+    pub(crate) fn check_built(&self) -> Result<Option<HeadArm>, DeployError> {
         let n = self.joints.len();
         let param = |name: &str, what: String| DeployError::Param {
             name: name.into(),
@@ -413,9 +419,10 @@ impl ModelFile {
             ));
         }
         crate::check_lead(self.lead_s).map_err(|what| param("lead_s", what))?;
-        if let Some(h) = &self.robot.payload_head {
-            h.build(&self.joints)?;
-        }
+        let head = match &self.robot.payload_head {
+            Some(h) => Some(h.build(&self.joints)?),
+            None => None,
+        };
         self.robot
             .goal_blend
             .check()
@@ -470,7 +477,8 @@ impl ModelFile {
             }
         }
         self.params.check(&self.specs())?;
-        self.fin.as_deref().map_or(Ok(()), ModelFile::check)
+        self.fin.as_deref().map_or(Ok(()), ModelFile::check)?;
+        Ok(head)
     }
 
     /// FIN-DWH: the inputs of its FIN's [`ModelFile::fin_steps`] runs, in order, each as

@@ -527,7 +527,7 @@ impl Simd {
 impl Net {
     /// Builds the inference network from a model file (checked first, without copying it).
     pub fn new(m: &ModelFile) -> Result<Net, DeployError> {
-        m.check()?;
+        let head = m.check_built()?;
         let n = m.joints.len();
         let mlp = |p: &Params, l: &Layout| -> Result<Vec<Mlp>, DeployError> {
             l.mlps()
@@ -575,10 +575,7 @@ impl Net {
             joints: m.joints.clone(),
             goal_blend: m.robot.goal_blend.clone(),
             lead_s: m.lead_s,
-            head: match &m.robot.payload_head {
-                Some(h) => Some(h.build(&m.joints)?),
-                None => None,
-            },
+            head,
             norm: m.norm.clone(),
             body,
             simd: Simd::detect(),

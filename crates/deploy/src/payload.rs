@@ -69,7 +69,7 @@ pub const FEATURES: usize =
     TORQUE_AT.len() * (2 + SCALES.len()) + HIGH_PASS_S.len() + CORRECTION_AT.len() * 2 + 1;
 
 /// A payload head as stored in a model file (module docs).
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PayloadHead {
     /// The arm whose dynamics give the payload torques, under standard gravity (9.81 m/s²
@@ -82,16 +82,6 @@ pub struct PayloadHead {
     pub radius: f64,
     /// Weights, joint-major: [`FEATURES`] per joint (position offset in rad per feature unit).
     pub weights: Vec<f64>,
-}
-
-impl PartialEq for PayloadHead {
-    /// Equal when the weights, the payload and the arm (compared as its serialised form) are.
-    fn eq(&self, other: &PayloadHead) -> bool {
-        self.com == other.com
-            && self.radius == other.radius
-            && self.weights == other.weights
-            && serde_json::to_value(&self.arm).ok() == serde_json::to_value(&other.arm).ok()
-    }
 }
 
 /// The head ready to run: the arm with a 1 kg payload and without it (each call makes its own
@@ -246,21 +236,16 @@ impl HeadArm {
     fn torques(&self, d: &Trajectory) -> Result<Vec<[f64; 2]>, DeployError> {
         let n = d.dof();
         let (mut dl, mut db) = (Data::new(&self.loaded), Data::new(&self.bare));
-        let zeros = vec![0.0; n];
         let mut out = Vec::with_capacity(d.len() * n);
-        let rnea = |m: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64]| {
-            robot::rnea(m, data, q, v, a)
-                .map(|t| t.to_vec())
-                .map_err(|e| DeployError::Data(format!("payload head: {e}")))
-        };
+        let err = |e: robot::RobotError| DeployError::Data(format!("payload head: {e}"));
         for t in 0..d.len() {
             let q: Vec<f64> = d.pos.row(t).iter().copied().collect();
             let v: Vec<f64> = d.vel.row(t).iter().copied().collect();
             let a: Vec<f64> = d.acc.row(t).iter().copied().collect();
-            let gl = rnea(&self.loaded, &mut dl, &q, &zeros, &zeros)?;
-            let gb = rnea(&self.bare, &mut db, &q, &zeros, &zeros)?;
-            let tl = rnea(&self.loaded, &mut dl, &q, &v, &a)?;
-            let tb = rnea(&self.bare, &mut db, &q, &v, &a)?;
+            let gl = robot::gravity(&self.loaded, &mut dl, &q).map_err(err)?.to_vec();
+            let gb = robot::gravity(&self.bare, &mut db, &q).map_err(err)?.to_vec();
+            let tl = robot::rnea(&self.loaded, &mut dl, &q, &v, &a).map_err(err)?;
+            let tb = robot::rnea(&self.bare, &mut db, &q, &v, &a).map_err(err)?;
             for j in 0..n {
                 let g = gl[j] - gb[j];
                 out.push([g, tl[j] - tb[j] - g]);

@@ -8,7 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 /// A robot: a tree of links joined by joints, and the chain to extract from it.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
     pub name: String,
@@ -22,7 +22,7 @@ pub struct RobotSpec {
     pub joints: Vec<JointSpec>,
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinkSpec {
     pub name: String,
@@ -32,7 +32,7 @@ pub struct LinkSpec {
 }
 
 /// URDF `<inertial>`: mass, COM frame in the link frame, tensor about the COM in that frame.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InertialSpec {
     pub mass: f64,
@@ -57,7 +57,7 @@ pub enum JointKind {
     Spherical,
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JointSpec {
     pub name: String,
@@ -78,7 +78,7 @@ pub struct JointSpec {
 }
 
 /// rad, rad, rad/s, N m, rad/s². A continuous joint ignores `lower` and `upper`.
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LimitSpec {
     #[serde(default)]

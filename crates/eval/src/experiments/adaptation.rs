@@ -153,12 +153,12 @@ fn limits(
     })
 }
 
-/// `base` with a payload head fitted to `data` ([`learn::fit_payload_head`]) for the profile's
-/// arm and payload shape, written to `<work>/fin_dwh_head_<N>min.safetensors`. Its lead and
-/// goal blend stay `base`'s: the head was fitted to the commands they give.
+/// `base` with a payload head fitted to `data` ([`learn::fit_payload_head`]) for `plan` (the
+/// profile's arm and payload shape), written to `<work>/fin_dwh_head_<N>min.safetensors`. Its
+/// lead and goal blend stay `base`'s: the head was fitted to the commands they give.
 fn payload_head(
     setup: &Setup,
-    base: &ModelFile,
+    (base, plan): (&ModelFile, &learn::HeadPlan),
     data: &record::Dataset,
     label: &str,
     work: &Path,
@@ -166,21 +166,11 @@ fn payload_head(
 ) -> Result<ModelFile, EvalError> {
     let stage = format!("{label}: payload head");
     (setup.progress)(&stage, 0, 1);
-    let p = &setup.profile.payload;
-    let arm = setup.profile.model().map_err(|source| EvalError::Plant {
-        what: "the profile's arm".into(),
-        source: Box::new(source),
-    })?;
-    let plan = learn::HeadPlan {
-        arm: arm.spec(),
-        com: p.com,
-        radius: p.radius,
-    };
     let learn_err = |source| EvalError::Learn {
         method: format!("payload head on {minutes} min"),
         source: Box::new(source),
     };
-    let model = learn::fit_payload_head(base, data, &plan)
+    let model = learn::fit_payload_head(base, data, plan)
         .map_err(learn_err)?
         .model;
     let out = work.join(format!("fin_dwh_head_{minutes}min.safetensors"));
@@ -218,6 +208,11 @@ pub fn adaptation(
     let stage = "adaptation, no payload: fin_dwh".to_string();
     let unadapted_no_payload = fin_dwh_pos(setup, &free, base, &stage, &motions)?;
     let limits = limits(setup, (&loaded, &free), &motions)?;
+    let head_plan = learn::HeadPlan {
+        arm: free.arm().spec(),
+        com: setup.profile.payload.com,
+        radius: setup.profile.payload.radius,
+    };
     let mut rows = Vec::with_capacity(plan.minutes.len());
     for &minutes in &plan.minutes {
         let label = format!("adaptation {minutes} min");
@@ -249,7 +244,7 @@ pub fn adaptation(
             .train
             .as_ref()
             .map_or((0, 0), |t| (t.epochs, t.best_epoch));
-        let head = payload_head(setup, base, &data, &label, work, minutes)?;
+        let head = payload_head(setup, (base, &head_plan), &data, &label, work, minutes)?;
         let head = HeadStats {
             payload: fin_dwh_pos(
                 setup,
