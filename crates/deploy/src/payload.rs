@@ -242,8 +242,12 @@ impl HeadArm {
             let q: Vec<f64> = d.pos.row(t).iter().copied().collect();
             let v: Vec<f64> = d.vel.row(t).iter().copied().collect();
             let a: Vec<f64> = d.acc.row(t).iter().copied().collect();
-            let gl = robot::gravity(&self.loaded, &mut dl, &q).map_err(err)?.to_vec();
-            let gb = robot::gravity(&self.bare, &mut db, &q).map_err(err)?.to_vec();
+            let gl = robot::gravity(&self.loaded, &mut dl, &q)
+                .map_err(err)?
+                .to_vec();
+            let gb = robot::gravity(&self.bare, &mut db, &q)
+                .map_err(err)?
+                .to_vec();
             let tl = robot::rnea(&self.loaded, &mut dl, &q, &v, &a).map_err(err)?;
             let tb = robot::rnea(&self.bare, &mut db, &q, &v, &a).map_err(err)?;
             for j in 0..n {
