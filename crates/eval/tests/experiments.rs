@@ -441,16 +441,17 @@ fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
             l.history
         );
         assert_eq!(l.command.len(), m.traj.len());
-        assert_eq!(
-            l.command.pos.row(0),
-            m.traj.pos.row(0),
-            "the start is not moved"
-        );
-        // The goal blend ends on the goal, as deployment's does: the final command is the
-        // desired final point, position and velocity.
+        // The goal blend ends on the hold offset, which without a payload only takes up what
+        // the integral leaves: the final command is the goal within 20 mrad, its velocity
+        // exactly.
         let last = m.traj.len() - 1;
         let row = |m: &nalgebra::DMatrix<f64>| m.row(last).iter().copied().collect::<Vec<f64>>();
-        assert_eq!(row(&l.command.pos), row(&m.traj.pos));
+        for (c, d) in row(&l.command.pos).iter().zip(row(&m.traj.pos)) {
+            assert!(
+                (c - d).abs() < 2e-2,
+                "final command {c} against the goal {d}"
+            );
+        }
         assert_eq!(row(&l.command.vel), row(&m.traj.vel));
         // Each law alone: its acceleration is the matching one (θ̈d plus the central
         // difference of the velocity correction) or θ̈d itself (Baxter's limits carry no
@@ -480,6 +481,59 @@ fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
         );
         assert!(best <= min(&matching.history) && best < first);
     }
+}
+
+/// With a payload Baxter's inner integral cannot hold, the baseline sags at the start and at
+/// the goal. The oracle learns both: its first command leans against the sag it sees at the
+/// start, its final command holds an offset, and the arm ends up much closer to the goal.
+#[test]
+fn ilc_learns_the_start_and_the_hold_under_a_payload() {
+    use eval::experiments::ilc::{learn, IlcOptions};
+    use sim::{ExecuteOptions, Mode};
+    let profile = Profile::baxter();
+    let m = &eval::calibrate::eval_motions(&profile, 1, 1.0, SEED).unwrap()[0];
+    let sim = sim::Simulator::new(&profile, 1.1).unwrap();
+    let d = &m.traj;
+    let run = |c: &traj::Trajectory| {
+        let opts = ExecuteOptions { full_rate: false };
+        sim.run(Mode::PositionWId, d, c, m.speed, 3, opts)
+            .unwrap()
+            .recording
+            .achieved
+    };
+    let base = run(d);
+    let l = learn(&sim, d, m.speed, 7, &IlcOptions::default()).unwrap();
+    let ilc = run(&l.command);
+    let (last, end_b, end_i) = (d.len() - 1, base.len() - 1, ilc.len() - 1);
+    let mut sagging = 0;
+    for j in 0..7 {
+        let start_sag = d.pos[(0, j)] - base.pos[(0, j)];
+        let goal_sag = d.pos[(last, j)] - base.pos[(end_b, j)];
+        if start_sag.abs() > 5e-3 {
+            sagging += 1;
+            let moved = l.command.pos[(0, j)] - d.pos[(0, j)];
+            assert!(
+                moved * start_sag > 0.0,
+                "joint {j}: start moved {moved} for a sag {start_sag}"
+            );
+        }
+        if goal_sag.abs() > 5e-3 {
+            let held = l.command.pos[(last, j)] - d.pos[(last, j)];
+            assert!(
+                held * goal_sag > 0.0,
+                "joint {j}: hold {held} for a sag {goal_sag}"
+            );
+            let left = d.pos[(last, j)] - ilc.pos[(end_i, j)];
+            assert!(
+                left.abs() < 0.25 * goal_sag.abs(),
+                "joint {j}: {left} left of {goal_sag}"
+            );
+        }
+    }
+    assert!(
+        sagging >= 2,
+        "the payload should make the start sag on several joints"
+    );
 }
 
 /// The identity FC plus one ReLU path: joint 0's position correction is

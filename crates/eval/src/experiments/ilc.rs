@@ -29,11 +29,20 @@
 //! error past
 //! the last point held at its last value, and Q a Savitzky–Golay filter of order 2 (zero-phase,
 //! so it adds no lag) that keeps sensor noise from accumulating. The first
-//! command is θd itself; the command's first point is never changed (the arm starts there) and
-//! its last points are blended back onto the goal with deployment's blend of a learned
-//! command: the updates accumulate in an unblended command u_k, and the arm is sent
-//! θd + w(t)·(u_k − θd) with the learned models' per-sample share w
-//! (`record::GoalBlend::kept`), so the arm settles at the goal. Positions and velocities of
+//! command is θd itself. The update reaches the first point too: the arm rests at the first
+//! command before the motion, so that point sets where it starts (with a payload the inner
+//! controller cannot hold, the start sags unless it moves). The last points are blended with
+//! deployment's blend of a learned command, onto a learned hold offset h_k: the updates
+//! accumulate in an unblended command u_k, and the arm is sent
+//! θd + w(t)·(u_k − θd) + (1 − w(t))·h_k with the learned models' per-sample share w
+//! (`record::GoalBlend::kept`). After each execution h_{k+1} = h_k + γ_h (θd(T − 1) − θa,k(end)),
+//! from where the arm ended up (the last recorded row, after the settle phase), so the arm
+//! settles at the goal even where holding it needs a standing command offset, as the payload
+//! head's rest offset does (`deploy::payload`). Without a payload, h only takes up the few
+//! mrad of sag that the integral leaves.
+//! Before the start and the hold were learned, Baxter's oracle with 1.1 kg had 0.0139 rad
+//! and 2.70 s extra time on 20 main motions; with them 0.0047 rad and 0.035 s (0.0040 rad
+//! either way without the payload; BENCHMARKS.md, session 21). Positions and velocities of
 //! u_k are clamped into the joint limits, each on its own, which keeps the accumulation from
 //! winding up against a limit; the command sent is clamped by deployment's own rule
 //! (`deploy::clamp`). Each execution uses its own noise seed (a repetition on a real arm sees
@@ -89,6 +98,8 @@ pub struct IlcOptions {
     pub filter_window: usize,
     /// Stop a law after this many iterations without a new lowest position error.
     pub patience: usize,
+    /// Gain γ_h of the hold offset's update from the final position error (module docs).
+    pub hold_gain: f64,
 }
 
 impl Default for IlcOptions {
@@ -98,6 +109,7 @@ impl Default for IlcOptions {
             laws: vec![Law::MATCHING, Law::DESIRED_ACC],
             filter_window: 15,
             patience: 3,
+            hold_gain: 0.5,
         }
     }
 }
@@ -143,6 +155,7 @@ pub fn learn(
         // u_k, the unblended command the updates accumulate in, and the command sent.
         let mut raw = desired.clone();
         let mut command = desired.clone();
+        let mut hold = vec![0.0; desired.dof()];
         let (mut law_best, mut since_best) = (f64::INFINITY, 0);
         for _ in 0..opts.iterations {
             let n = history.len();
@@ -174,6 +187,10 @@ pub fn learn(
                     break;
                 }
             }
+            let end = a.len() - 1;
+            for (j, h) in hold.iter_mut().enumerate() {
+                *h += opts.hold_gain * (desired.pos[(t_len - 1, j)] - a.pos[(end, j)]);
+            }
             for (gain, d, m, u, c, pos) in [
                 (
                     law.gain_pos,
@@ -203,10 +220,11 @@ pub fn learn(
                         *et = d[(r, j)] - m[(r, j)];
                     }
                     sg.apply(&e, &mut f)?;
-                    for t in 1..t_len {
+                    let rest = if pos { hold[j] } else { 0.0 };
+                    for t in 0..t_len {
                         u[(t, j)] = (u[(t, j)] + gain * f[t]).clamp(lo, hi);
                         let w = GoalBlend::kept(t, t_len, blend);
-                        c[(t, j)] = d[(t, j)] + w * (u[(t, j)] - d[(t, j)]);
+                        c[(t, j)] = d[(t, j)] + w * (u[(t, j)] - d[(t, j)]) + (1.0 - w) * rest;
                     }
                 }
             }
