@@ -213,6 +213,10 @@ pub struct AdaptationRow {
     /// written before the head existed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub head: Option<HeadStats>,
+    /// The head refined from its own runs over the same total minutes of payload logs
+    /// (`learn::refine_payload_head`; absent below one round and in older files).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refined: Option<HeadStats>,
 }
 
 /// A payload head's joint position error per point (rad) with the payload and without it.

@@ -45,6 +45,9 @@ pub enum LearnError {
     },
     /// A fine-tune's initial model does not fit the run: another architecture, robot, joints
     /// or sample period than the one asked for or the data's.
+    /// A payload head was to be refined on a model that has none.
+    #[error("the model has no payload head to refine (fit one first)")]
+    NoPayloadHead,
     #[error("initial model: {field} is {init}, but {what} is {want}")]
     InitMismatch {
         /// What differs: `architecture`, `robot`, `joints`, `dt` or `lookahead`.

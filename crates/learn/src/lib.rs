@@ -11,7 +11,8 @@
 //! - [`train`]: Adam with L2, early stopping, checkpoints ([`checkpoint`]), resume, and
 //!   fine-tuning a trained model on new data ([`finetune`]);
 //! - [`payload`]: fitting a payload head (`deploy::payload`) to logs recorded with a payload
-//!   ([`fit_payload_head`]), least squares rather than training.
+//!   ([`fit_payload_head`]), least squares rather than training, and refining it from runs of
+//!   its own commands ([`refine_payload_head`]).
 
 pub mod batch;
 pub mod checkpoint;
@@ -29,7 +30,7 @@ pub mod train;
 pub use config::TrainConfig;
 pub use error::LearnError;
 pub use nets::Graph;
-pub use payload::{fit_payload_head, HeadFit, HeadPlan};
+pub use payload::{fit_payload_head, refine_payload_head, HeadFit, HeadPlan, Refine};
 pub use train::{
     finetune, fit, prepare, prepare_finetune, resume, train, Epoch, Prepared, ProgressFn,
     RunOptions,

@@ -12,6 +12,21 @@
 //! with weights 5–10 times smaller), and it keeps the weights of a direction the logs hardly
 //! see from growing.
 //!
+//! **Refinement from the head's own runs** ([`refine_payload_head`]). Hindsight relabelling
+//! fits the commands, not the tracking; the head's features leave about 0.0043 rad (RMS) of
+//! the relabelled residual, and the hindsight fit tracks at 0.023 rad on Baxter whatever the
+//! amount of logs. So the head is refined like an ILC whose basis is the head's features
+//! (basis-function ILC): the arm runs the head's commands on fresh training motions, and per
+//! joint the tracking error a lead ahead, e(t + λ) = θd(t + λ) − θa(t + λ), is projected onto
+//! the features at t by the same ridge least squares; the weights move by γ times that
+//! projection. The plant is taken as a delay of λ samples (as the ILC oracle's P-type update
+//! takes it), which is why the step is a share γ < 1. The features generalise over motions,
+//! so, unlike the oracle, this is deployable: each round is a minute of new training motions,
+//! never the motion to be tracked. Measured on Baxter (1.1 kg, 20 evaluation motions, a
+//! hindsight fit on 1 minute, then rounds of 1 minute): 0.0231 → 0.0205, 0.0197, 0.0196,
+//! 0.0194 rad after one to four rounds at γ = 0.5, λ = 4 (0.2 s); λ = 2, 3, 5, 6 and γ = 0.7,
+//! 1 were no better, half-minute rounds worse (BENCHMARKS.md, session 21).
+//!
 //! It is written here rather than taken from a crate because it is one small solve per joint
 //! on nalgebra. The sums run in a fixed order, single-threaded, so the same logs give the
 //! same weights, bit for bit.
@@ -72,10 +87,8 @@ pub fn fit_payload_head(
         weights: vec![0.0; n * FEATURES],
     };
     let built = head.build(&base.joints)?;
-    let mut ata = vec![DMatrix::<f64>::zeros(FEATURES, FEATURES); n];
-    let mut atb = vec![DVector::<f64>::zeros(FEATURES); n];
+    let mut sums = Sums::new(n);
     let mut points = 0usize;
-    let mut rss = 0.0;
     for (i, rec) in data.records.iter().enumerate() {
         let t_len = rec.desired.len();
         if rec.achieved.len() < t_len || rec.command.len() < t_len {
@@ -101,12 +114,11 @@ pub fn fit_payload_head(
                         col: j,
                     });
                 }
-                let x = DVector::from_column_slice(
+                sums.add(
+                    j,
                     &phi[(t * n + j) * FEATURES..(t * n + j + 1) * FEATURES],
+                    r,
                 );
-                ata[j].ger(1.0, &x, &x, 1.0);
-                atb[j].axpy(r, &x, 1.0);
-                rss += r * r;
             }
         }
         points += t_len;
@@ -116,28 +128,8 @@ pub fn fit_payload_head(
             "{points} logged points, the payload head needs at least {FEATURES}"
         )));
     }
-    let mut weights = Vec::with_capacity(n * FEATURES);
-    let mut rss_after = rss;
-    for (j, (a, b)) in ata.into_iter().zip(&atb).enumerate() {
-        let ridge = RIDGE * a.trace() / FEATURES as f64;
-        let a_plain = a.clone();
-        let a = a + DMatrix::identity(FEATURES, FEATURES) * ridge;
-        let w = a.cholesky().map(|c| c.solve(b)).ok_or_else(|| {
-            LearnError::Data(format!(
-                "payload head: the logs do not determine joint {}'s weights",
-                base.joints[j]
-            ))
-        })?;
-        if w.iter().any(|v| !v.is_finite()) {
-            return Err(LearnError::Data(format!(
-                "payload head: non-finite weight for joint {}",
-                base.joints[j]
-            )));
-        }
-        // Σ (r − w·φ)² = Σ r² − 2 w·(Φᵀr) + wᵀ(ΦᵀΦ)w, from the normal equations' sums.
-        rss_after += -2.0 * w.dot(b) + (&a_plain * &w).dot(&w);
-        weights.extend(w.iter());
-    }
+    let rss = sums.rss;
+    let (weights, rss_after) = solve(&sums, &base.joints, 1.0)?;
     let mut model = base.clone();
     model.robot.payload_head = Some(PayloadHead { weights, ..head });
     model.check()?;
@@ -145,6 +137,180 @@ pub fn fit_payload_head(
     Ok(HeadFit {
         model,
         points,
-        rms: [(rss / count).sqrt(), (rss_after.max(0.0) / count).sqrt()],
+        rms: [(rss / count).sqrt(), (rss_after / count).sqrt()],
+    })
+}
+
+/// The normal equations' sums per joint: ΦᵀΦ, Φᵀr, and Σ r² over all joints.
+struct Sums {
+    ata: Vec<DMatrix<f64>>,
+    atb: Vec<DVector<f64>>,
+    rss: f64,
+}
+
+impl Sums {
+    fn new(n: usize) -> Sums {
+        Sums {
+            ata: vec![DMatrix::zeros(FEATURES, FEATURES); n],
+            atb: vec![DVector::zeros(FEATURES); n],
+            rss: 0.0,
+        }
+    }
+
+    /// Adds joint `j`'s target `r` at a point with features `phi`.
+    fn add(&mut self, j: usize, phi: &[f64], r: f64) {
+        let x = DVector::from_column_slice(phi);
+        self.ata[j].ger(1.0, &x, &x, 1.0);
+        self.atb[j].axpy(r, &x, 1.0);
+        self.rss += r * r;
+    }
+}
+
+/// Per joint the ridge solution w of the sums, scaled by `share`, joint-major, and what is
+/// left of Σ r² after subtracting share·w·φ from every target.
+fn solve(sums: &Sums, joints: &[String], share: f64) -> Result<(Vec<f64>, f64), LearnError> {
+    let mut weights = Vec::with_capacity(joints.len() * FEATURES);
+    let mut rss_after = sums.rss;
+    for (j, (a, b)) in sums.ata.iter().zip(&sums.atb).enumerate() {
+        let ridge = RIDGE * a.trace() / FEATURES as f64;
+        let reg = a + DMatrix::identity(FEATURES, FEATURES) * ridge;
+        let w = reg.cholesky().map(|c| c.solve(b) * share).ok_or_else(|| {
+            LearnError::Data(format!(
+                "payload head: the logs do not determine joint {}'s weights",
+                joints[j]
+            ))
+        })?;
+        if w.iter().any(|v| !v.is_finite()) {
+            return Err(LearnError::Data(format!(
+                "payload head: non-finite weight for joint {}",
+                joints[j]
+            )));
+        }
+        // Σ (r − w·φ)² = Σ r² − 2 w·(Φᵀr) + wᵀ(ΦᵀΦ)w, from the normal equations' sums.
+        rss_after += -2.0 * w.dot(b) + (a * &w).dot(&w);
+        weights.extend(w.iter());
+    }
+    Ok((weights, rss_after.max(0.0)))
+}
+
+/// How [`refine_payload_head`] steps: the share γ of the projection taken, and the lead λ.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Refine {
+    /// Share γ of the error's projection added to the weights (0 < γ ≤ 1).
+    pub gain: f64,
+    /// Lead λ (samples) of the tracking error over the features (at most [`MAX_LEAD`]).
+    pub lead: usize,
+}
+
+/// The largest lead [`Refine`] accepts (samples).
+pub const MAX_LEAD: usize = 20;
+
+/// A logged command may differ from the model's own by this much (rad) and still count as
+/// the model's: a real log's commands pass through a recorder and an import (in the
+/// simulator they match exactly).
+const SAME_COMMAND_RAD: f64 = 1e-3;
+
+impl Default for Refine {
+    /// γ = 0.5, λ = 4 samples: the best of the scan in the module docs.
+    fn default() -> Refine {
+        Refine { gain: 0.5, lead: 4 }
+    }
+}
+
+/// `model`'s payload head refined from `data`: logs of the arm, with the payload, running
+/// `model`'s own feed-forward (same robot, joints and period; module docs). `rms` is the RMS
+/// over all points and joints of the lead-shifted tracking error on the logs (rad), and of
+/// what the step leaves of it if the error moved one for one with the offset. Logs whose
+/// commands are not `model`'s are refused, naming the record.
+pub fn refine_payload_head(
+    model: &ModelFile,
+    data: &Dataset,
+    step: &Refine,
+) -> Result<HeadFit, LearnError> {
+    if !(step.gain.is_finite() && step.gain > 0.0 && step.gain <= 1.0) || step.lead > MAX_LEAD {
+        return Err(LearnError::Config(format!(
+            "payload head refinement: gain {} (need 0 < γ ≤ 1) and lead {} samples (need ≤ {MAX_LEAD})",
+            step.gain, step.lead
+        )));
+    }
+    let Some(head) = &model.robot.payload_head else {
+        return Err(LearnError::NoPayloadHead);
+    };
+    crate::train::check_init(model.arch, model, data)?;
+    let net = Net::new(model)?;
+    let built = head.build(&model.joints)?;
+    let mut bare = model.clone();
+    bare.robot.payload_head = None;
+    let bare = Net::new(&bare)?;
+    let n = model.joints.len();
+    let mut sums = Sums::new(n);
+    let mut points = 0usize;
+    for (i, rec) in data.records.iter().enumerate() {
+        let d = &rec.desired;
+        let t_len = d.len();
+        if rec.achieved.len() < t_len || rec.command.len() < t_len {
+            return Err(LearnError::Data(format!(
+                "record {i}: {} achieved and {} command samples for {t_len} desired",
+                rec.achieved.len(),
+                rec.command.len()
+            )));
+        }
+        let (own, _) = deploy::feedforward(&net, d, &data.meta.limits)?;
+        for t in 0..t_len {
+            for j in 0..n {
+                let gap = (rec.command.pos[(t, j)] - own.pos[(t, j)]).abs();
+                if gap.is_nan() || gap > SAME_COMMAND_RAD {
+                    return Err(LearnError::Data(format!(
+                        "record {i}: command {} rad at point {t}, joint {}, is not the model's \
+                         ({} rad): refine on logs of this model's own commands",
+                        rec.command.pos[(t, j)],
+                        model.joints[j],
+                        own.pos[(t, j)]
+                    )));
+                }
+            }
+        }
+        let (corrected, _) = deploy::corrected(&bare, d)?;
+        let phi = built.features(d, &corrected)?;
+        for t in 0..t_len {
+            let r = (t + step.lead).min(t_len - 1);
+            for j in 0..n {
+                let e = d.pos[(r, j)] - rec.achieved.pos[(r, j)];
+                if !e.is_finite() {
+                    return Err(LearnError::NonFinite {
+                        what: format!("record {i} tracking error"),
+                        row: r,
+                        col: j,
+                    });
+                }
+                sums.add(
+                    j,
+                    &phi[(t * n + j) * FEATURES..(t * n + j + 1) * FEATURES],
+                    e,
+                );
+            }
+        }
+        points += t_len;
+    }
+    if points < FEATURES {
+        return Err(LearnError::Data(format!(
+            "{points} logged points, the payload head needs at least {FEATURES}"
+        )));
+    }
+    let (dw, rss_after) = solve(&sums, &model.joints, step.gain)?;
+    let mut out = model.clone();
+    let weights = &mut out
+        .robot
+        .payload_head
+        .as_mut()
+        .expect("checked above")
+        .weights;
+    weights.iter_mut().zip(&dw).for_each(|(w, d)| *w += d);
+    out.check()?;
+    let count = (points * n) as f64;
+    Ok(HeadFit {
+        model: out,
+        points,
+        rms: [(sums.rss / count).sqrt(), (rss_after / count).sqrt()],
     })
 }

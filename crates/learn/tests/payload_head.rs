@@ -5,6 +5,12 @@
 //! logs give the same file, bit for bit; a forward model, logs of another robot, joints or
 //! period, an arm of other joints and too few points are refused with typed errors.
 //!
+//! Refinement (`learn::refine_payload_head`): on logs of the model's own commands whose
+//! tracking error is w_e·φ, a step of share γ moves the weights by γ·w_e (in the determined
+//! directions) and leaves (1 − γ) of the error; the lead picks the error λ samples ahead; a
+//! model without a head, a step out of range, logs of other commands or another robot and
+//! a non-finite achieved position are refused.
+//!
 //! The known weights lie in the directions the logs determine: the eigenvectors of ΦᵀΦ whose
 //! eigenvalues are at least 1e4 times the fit's ridge (1e-6 of the features' mean square),
 //! where the ridge moves a weight by 1e-4 of its size at most. The features are strongly
@@ -507,4 +513,176 @@ fn a_forward_model_other_logs_another_arm_and_too_few_points_are_refused() {
     }
     let fit = fit_payload_head(&fd, &d, &plan()).unwrap();
     assert_eq!(fit.points, FEATURES);
+}
+
+/// `base` with a head of `weights`, and `data` made into logs of its own runs: every command
+/// is that model's feed-forward for the desired motion, and the achieved motion trails the
+/// desired one by w_e·φ (φ at the desired motion and the network's corrected commands for
+/// it), a tracking error the head's features explain exactly. Returns the model and the
+/// error per record (rad).
+fn own_runs(
+    base: &ModelFile,
+    data: &mut Dataset,
+    weights: &[f64],
+    w_e: &[f64],
+) -> (ModelFile, Vec<DMatrix<f64>>) {
+    let mut model = base.clone();
+    model.robot.payload_head = Some(head(weights.to_vec()));
+    let net = Net::new(&model).unwrap();
+    let plain = Net::new(base).unwrap();
+    let n = base.joints.len();
+    let built = head(w_e.to_vec()).build(&base.joints).unwrap();
+    let limits = data.meta.limits.clone();
+    let mut errors = Vec::new();
+    for rec in &mut data.records {
+        let d = rec.desired.clone();
+        let (cmd, _) = deploy::feedforward(&net, &d, &limits).unwrap();
+        rec.command = cmd;
+        let (corrected, _) = deploy::corrected(&plain, &d).unwrap();
+        let phi = built.features(&d, &corrected).unwrap();
+        let mut e = DMatrix::zeros(d.len(), n);
+        for t in 0..d.len() {
+            for j in 0..n {
+                let f = &phi[(t * n + j) * FEATURES..(t * n + j + 1) * FEATURES];
+                let w = &w_e[j * FEATURES..(j + 1) * FEATURES];
+                e[(t, j)] = f.iter().zip(w).map(|(f, w)| f * w).sum::<f64>();
+                rec.achieved.pos[(t, j)] = d.pos[(t, j)] - e[(t, j)];
+            }
+        }
+        errors.push(e);
+    }
+    (model, errors)
+}
+
+#[test]
+fn refinement_adds_its_share_of_the_error_the_features_explain() {
+    let mut data = logs(14);
+    let base = base(Arch::FinDwh, 5);
+    let (w0, _) = determined_weights(&base, &data, 4);
+    let (w_e, _) = determined_weights(&base, &data, 9);
+    let (model, errors) = own_runs(&base, &mut data, &w0, &w_e);
+    let step = learn::Refine { gain: 0.5, lead: 0 };
+    let fit = learn::refine_payload_head(&model, &data, &step).unwrap();
+    let n = base.joints.len();
+    let t_total: usize = data.records.iter().map(|r| r.desired.len()).sum();
+    assert_eq!(fit.points, t_total);
+    // Before: the tracking error itself; after: the half the step does not take.
+    let ss: f64 = errors.iter().map(|e| e.norm_squared()).sum();
+    let rms = (ss / (t_total * n) as f64).sqrt();
+    assert!(
+        (fit.rms[0] - rms).abs() <= 1e-9 * rms,
+        "{} vs {rms}",
+        fit.rms[0]
+    );
+    assert!(
+        (fit.rms[1] - 0.5 * rms).abs() <= 1e-3 * rms,
+        "{:?}",
+        fit.rms
+    );
+    // The weights move by half the error's weights, in the directions the logs determine.
+    let got = &fit.model.robot.payload_head.as_ref().unwrap().weights;
+    for j in 0..n {
+        let r = j * FEATURES..(j + 1) * FEATURES;
+        let size = w_e[r.clone()].iter().map(|w| w * w).sum::<f64>().sqrt();
+        for k in r {
+            let want = w0[k] + 0.5 * w_e[k];
+            assert!(
+                (got[k] - want).abs() <= 1.0 / DETERMINED * size + 1e-12,
+                "weight {k}: {} against {want}",
+                got[k]
+            );
+        }
+    }
+    // Only the head's weights change, and the same logs give the same file.
+    let mut rest = fit.model.clone();
+    rest.robot.payload_head.as_mut().unwrap().weights = w0.clone();
+    assert_eq!(rest, model);
+    let again = learn::refine_payload_head(&model, &data, &step).unwrap();
+    assert_eq!(
+        fit.model.to_bytes().unwrap(),
+        again.model.to_bytes().unwrap()
+    );
+
+    // With a lead λ the target at point t is the error at t + λ (the last point's past the
+    // end): on logs whose error trails by 3 samples, λ = 3 reads e itself (but at the last 3
+    // points), λ = 0 the delayed error; each RMS is checked against its own sum.
+    let mut late = data.clone();
+    let mut ss_lead = 0.0;
+    let mut ss_late = 0.0;
+    for (rec, e) in late.records.iter_mut().zip(&errors) {
+        let t_len = rec.desired.len();
+        for t in 0..t_len {
+            for j in 0..n {
+                let delayed = e[(t.saturating_sub(3), j)];
+                rec.achieved.pos[(t, j)] = rec.desired.pos[(t, j)] - delayed;
+                ss_late += delayed * delayed;
+                let ahead = e[((t + 3).min(t_len - 1) - 3, j)];
+                ss_lead += ahead * ahead;
+            }
+        }
+    }
+    let count = (t_total * n) as f64;
+    let lead = |lead| learn::refine_payload_head(&model, &late, &learn::Refine { gain: 0.5, lead });
+    let (at3, at0) = (lead(3).unwrap(), lead(0).unwrap());
+    assert!(
+        (at3.rms[0] - (ss_lead / count).sqrt()).abs() <= 1e-12,
+        "{:?}",
+        at3.rms
+    );
+    assert!(
+        (at0.rms[0] - (ss_late / count).sqrt()).abs() <= 1e-12,
+        "{:?}",
+        at0.rms
+    );
+    // The two targets differ (at the ends), by far more than the tolerance above.
+    assert!(
+        (ss_lead - ss_late).abs() > 1e-6 * ss_lead,
+        "{ss_lead} {ss_late}"
+    );
+}
+
+#[test]
+fn refinement_needs_a_head_its_own_logs_and_a_sane_step() {
+    let mut data = logs(4);
+    let base = base(Arch::FinDwh, 2);
+    let (w0, _) = determined_weights(&base, &data, 4);
+    let (model, _) = own_runs(&base, &mut data, &w0, &w0);
+    let step = learn::Refine::default();
+    assert_eq!((step.gain, step.lead), (0.5, 4));
+    let e = learn::refine_payload_head(&base, &data, &step).unwrap_err();
+    assert!(matches!(e, LearnError::NoPayloadHead), "{e:?}");
+    for (gain, lead) in [
+        (0.0, 4),
+        (1.5, 4),
+        (f64::NAN, 4),
+        (0.5, learn::payload::MAX_LEAD + 1),
+    ] {
+        let e =
+            learn::refine_payload_head(&model, &data, &learn::Refine { gain, lead }).unwrap_err();
+        assert!(
+            matches!(&e, LearnError::Config(m) if m.contains("gain")),
+            "{gain} {lead}: {e:?}"
+        );
+    }
+    // A command that is not the model's (logs of another feed-forward) names its record.
+    let mut other = data.clone();
+    other.records[2].command.pos[(5, 3)] += 0.01;
+    let e = learn::refine_payload_head(&model, &other, &step).unwrap_err();
+    assert!(
+        matches!(&e, LearnError::Data(m) if m.contains("record 2") && m.contains("left_e1")),
+        "{e:?}"
+    );
+    // Logs of another robot are refused as for the fit.
+    let mut other = data.clone();
+    other.meta.robot = "sawyer_right".into();
+    let e = learn::refine_payload_head(&model, &other, &step).unwrap_err();
+    assert!(
+        matches!(e, LearnError::InitMismatch { field: "robot", .. }),
+        "{e:?}"
+    );
+    // A non-finite achieved position is a typed error, not a NaN weight.
+    let mut other = data.clone();
+    other.records[1].achieved.pos[(7, 0)] = f64::NAN;
+    let e = learn::refine_payload_head(&model, &other, &step).unwrap_err();
+    assert!(matches!(e, LearnError::NonFinite { .. }), "{e:?}");
 }

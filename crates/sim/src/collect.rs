@@ -59,26 +59,36 @@ pub fn collect<J: Job>(
     progress: impl Fn(usize) + Sync,
 ) -> Result<Vec<Recording>, SimError> {
     let (run, options) = ((mode, payload_kg, seed), ExecuteOptions::default());
-    run_all(profile, jobs, run, options, |e| e.recording, progress)
+    run_all(profile, jobs, None, run, options, |e| e.recording, progress)
 }
 
-/// Run every job (desired = command) with `options`, in parallel, keeping `keep` of each
-/// execution in input order (so a full-rate trace can be thinned before the next job runs).
+/// Run every job with `options`, in parallel, keeping `keep` of each execution in input order
+/// (so a full-rate trace can be thinned before the next job runs). Job i's command is
+/// `commands[i]` when given, else its desired trajectory.
 fn run_all<J: Job, T: Send>(
     profile: &Profile,
     jobs: &[J],
+    commands: Option<&[Trajectory]>,
     (mode, payload_kg, seed): (Mode, f64, u64),
     options: ExecuteOptions,
     keep: impl Fn(Execution) -> T + Sync,
     progress: impl Fn(usize) + Sync,
 ) -> Result<Vec<T>, SimError> {
+    if let Some(c) = commands.filter(|c| c.len() != jobs.len()) {
+        return Err(SimError::Dimension {
+            what: "commands for the motions",
+            expected: jobs.len(),
+            got: c.len(),
+        });
+    }
     let sim = Simulator::new(profile, payload_kg)?;
     let done = AtomicUsize::new(0);
     jobs.par_iter()
         .enumerate()
         .map(|(i, job)| {
             let tr = job.trajectory();
-            let out = sim.run(mode, tr, tr, job.speed(), job_seed(seed, i), options);
+            let cmd = commands.map_or(tr, |c| &c[i]);
+            let out = sim.run(mode, tr, cmd, job.speed(), job_seed(seed, i), options);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
             out.map(&keep)
         })
@@ -182,24 +192,69 @@ fn dataset_with(
         (e.recording, trace)
     };
     let run = (mode, payload_kg, seed);
-    let runs = run_all(profile, &motions, run, options, keep, |done| {
+    let runs = run_all(profile, &motions, None, run, options, keep, |done| {
         progress(done, total)
     })?;
     let (records, traces): (Vec<Recording>, Vec<Option<Trajectory>>) = runs.into_iter().unzip();
-    let first = &motions[0].traj;
     let data = Dataset {
-        meta: DatasetMeta {
-            version: DATASET_VERSION,
-            robot: model.name().to_string(),
-            dt: first.dt,
-            joints: first.joints.clone(),
-            limits: model.limits().to_vec(),
-            profile: profile.name.clone(),
-            seed,
-            mode: mode.name().to_string(),
-            goal_blend: profile.goal_blend.clone(),
-        },
+        meta: meta(profile, &model, &motions[0].traj, run),
         records,
     };
     Ok((data, traces.into_iter().flatten().collect()))
+}
+
+/// The logs of `commands[i]` sent for `motions[i]` (e.g. a learned feed-forward's commands for
+/// training motions), each with [`dataset`]'s noise seed for its index: what a run of that
+/// feed-forward on the arm records. The motions must be the profile robot's and not empty.
+pub fn commanded_dataset(
+    profile: &Profile,
+    motions: &[traj::Sample],
+    commands: &[Trajectory],
+    (mode, payload_kg, seed): (Mode, f64, u64),
+    progress: impl Fn(usize, usize) + Sync,
+) -> Result<Dataset, SimError> {
+    let Some(first) = motions.first() else {
+        return Err(SimError::TooShort {
+            what: "motions to log",
+            len: 0,
+            min: 1,
+        });
+    };
+    let run = (mode, payload_kg, seed);
+    let total = motions.len();
+    let options = ExecuteOptions::default();
+    let records = run_all(
+        profile,
+        motions,
+        Some(commands),
+        run,
+        options,
+        |e| e.recording,
+        |done| progress(done, total),
+    )?;
+    Ok(Dataset {
+        meta: meta(profile, &profile.model()?, &first.traj, run),
+        records,
+    })
+}
+
+/// A dataset's header for runs of `profile`'s robot `model` like `first`, seeded `seed`, in
+/// `mode`.
+fn meta(
+    profile: &Profile,
+    model: &robot::Model,
+    first: &Trajectory,
+    (mode, _, seed): (Mode, f64, u64),
+) -> DatasetMeta {
+    DatasetMeta {
+        version: DATASET_VERSION,
+        robot: model.name().to_string(),
+        dt: first.dt,
+        joints: first.joints.clone(),
+        limits: model.limits().to_vec(),
+        profile: profile.name.clone(),
+        seed,
+        mode: mode.name().to_string(),
+        goal_blend: profile.goal_blend.clone(),
+    }
 }

@@ -25,7 +25,9 @@ mod profile;
 pub mod sensor;
 pub mod settle;
 
-pub use collect::{collect, dataset, dataset_with_sensor, job_seed, mixed_dataset, Job};
+pub use collect::{
+    collect, commanded_dataset, dataset, dataset_with_sensor, job_seed, mixed_dataset, Job,
+};
 pub use controller::Mode;
 pub use error::SimError;
 pub use execute::{execute, ExecuteOptions, Execution, Simulator};

@@ -40,6 +40,11 @@ pub struct Args {
     /// holds=0.1,line=0.1` (kinds: functional, sines, long, holds, line, slow, fast).
     #[arg(long, default_value = "functional=1")]
     kinds: String,
+    /// Send this model's feed-forward commands for each motion instead of the motion itself:
+    /// the logs of a learned feed-forward running on the arm (for `train --payload-head
+    /// --refine`).
+    #[arg(long, conflicts_with = "bag")]
+    model: Option<PathBuf>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -54,6 +59,13 @@ pub enum CollectError {
     Log(#[from] super::import::LogError),
     #[error("--kinds: {0}")]
     Kinds(#[from] traj::MixError),
+    #[error("--model {}: {source}", path.display())]
+    Model {
+        path: PathBuf,
+        source: deploy::DeployError,
+    },
+    #[error(transparent)]
+    Trajectory(#[from] traj::TrajError),
 }
 
 /// A `--mode` that names no inner controller.
@@ -81,12 +93,36 @@ pub fn run(args: &Args) -> Result<(), CollectError> {
         bar.set_progress(done, total);
     };
     let (minutes, seed, payload) = (args.minutes, args.seed, args.payload);
-    let (data, sensed) = match every {
-        None => (
+    let model = (args.model.as_deref())
+        .map(|path| {
+            let in_model = |source| CollectError::Model {
+                path: path.to_path_buf(),
+                source,
+            };
+            deploy::Net::new(&deploy::ModelFile::load(path).map_err(in_model)?).map_err(in_model)
+        })
+        .transpose()?;
+    let (data, sensed) = match (every, &model) {
+        (_, Some(net)) => {
+            let arm = profile.model()?;
+            let motions =
+                traj::mixed_training_set(&arm, &profile.gen_config(), &mix, minutes, seed)?;
+            let path = args.model.clone().unwrap_or_default();
+            let commands = motions
+                .iter()
+                .map(|m| deploy::feedforward(net, &m.traj, arm.limits()))
+                .collect::<Result<Vec<_>, _>>();
+            let commands = commands.map_err(|source| CollectError::Model { path, source })?;
+            let commands: Vec<_> = commands.into_iter().map(|c| c.0).collect();
+            let run = (mode, payload, seed);
+            let data = sim::commanded_dataset(&profile, &motions, &commands, run, progress)?;
+            (data, vec![])
+        }
+        (None, None) => (
             sim::mixed_dataset(&profile, &mix, minutes, seed, mode, payload, progress)?,
             vec![],
         ),
-        Some(n) => {
+        (Some(n), None) => {
             sim::dataset_with_sensor(&profile, &mix, minutes, seed, mode, payload, n, progress)?
         }
     };

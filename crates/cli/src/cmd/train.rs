@@ -13,7 +13,8 @@
 //!
 //! `--init` with `--payload-head` fits a payload head to the data instead (deploy::payload:
 //! a linear correction on the payload's own torques, fitted by least squares, the network
-//! unchanged), for logs recorded with a payload the initial model was trained without.
+//! unchanged), for logs recorded with a payload the initial model was trained without;
+//! `--refine` refines that head from logs of its own commands (`foresight collect --model`).
 
 use deploy::{Arch, DeployError, ModelFile};
 use learn::{Epoch, LearnError, RunOptions, TrainConfig};
@@ -116,6 +117,17 @@ pub struct Args {
     /// --payload-head: radius (m) of the solid sphere the payload's inertia is taken from.
     #[arg(long, requires = "payload_head", default_value_t = 0.0)]
     payload_radius: f64,
+    /// --payload-head: refine --init's head instead of fitting one, from --data: logs of the
+    /// arm with the payload running --init's own feed-forward (`foresight collect --model`).
+    /// The tracking error a lead ahead is projected onto the head's features (learn::payload).
+    #[arg(long, requires = "payload_head", conflicts_with_all = ["urdf", "payload_com", "payload_radius"])]
+    refine: bool,
+    /// --refine: share of the projection taken per round (0 < γ ≤ 1).
+    #[arg(long, requires = "refine", default_value_t = learn::Refine::default().gain)]
+    refine_gain: f64,
+    /// --refine: lead of the tracking error over the features (samples).
+    #[arg(long, requires = "refine", default_value_t = learn::Refine::default().lead)]
+    refine_lead: usize,
     /// No progress output.
     #[arg(long)]
     quiet: bool,
@@ -178,16 +190,9 @@ fn head_arm(args: &Args, data: &Dataset) -> Result<robot::Model, TrainCmdError> 
     Ok(arm)
 }
 
-/// `--payload-head`: fits the head to `data` for `init` and writes it to `--out`.
+/// `--payload-head`: fits the head to `data` for `init` (or refines `init`'s, `--refine`) and
+/// writes it to `--out`.
 fn payload_head(args: &Args, data: &Dataset, init: &ModelFile) -> Result<(), TrainCmdError> {
-    let com: [f64; 3] = match args.payload_com.as_slice() {
-        [x, y, z] if [x, y, z].iter().all(|v| v.is_finite()) => [*x, *y, *z],
-        other => return Err(TrainCmdError::BadCom(other.to_vec())),
-    };
-    let radius = args.payload_radius;
-    if !(radius.is_finite() && radius >= 0.0) {
-        return Err(TrainCmdError::BadRadius(radius));
-    }
     if init.arch != args.model {
         return Err(TrainCmdError::InInit {
             path: args.init.clone().unwrap_or_default(),
@@ -199,22 +204,42 @@ fn payload_head(args: &Args, data: &Dataset, init: &ModelFile) -> Result<(), Tra
             },
         });
     }
-    let plan = learn::HeadPlan {
-        arm: head_arm(args, data)?.spec(),
-        com,
-        radius,
+    let fit = if args.refine {
+        let step = learn::Refine {
+            gain: args.refine_gain,
+            lead: args.refine_lead,
+        };
+        learn::refine_payload_head(init, data, &step)
+    } else {
+        let com: [f64; 3] = match args.payload_com.as_slice() {
+            [x, y, z] if [x, y, z].iter().all(|v| v.is_finite()) => [*x, *y, *z],
+            other => return Err(TrainCmdError::BadCom(other.to_vec())),
+        };
+        let radius = args.payload_radius;
+        if !(radius.is_finite() && radius >= 0.0) {
+            return Err(TrainCmdError::BadRadius(radius));
+        }
+        let arm = head_arm(args, data)?.spec();
+        learn::fit_payload_head(init, data, &learn::HeadPlan { arm, com, radius })
     };
-    let fit = learn::fit_payload_head(init, data, &plan).map_err(|e| match e {
-        LearnError::InitMismatch { .. } | LearnError::Deploy(_) => TrainCmdError::InInit {
-            path: args.init.clone().unwrap_or_default(),
-            source: e,
-        },
+    let fit = fit.map_err(|e| match e {
+        LearnError::InitMismatch { .. } | LearnError::Deploy(_) | LearnError::NoPayloadHead => {
+            TrainCmdError::InInit {
+                path: args.init.clone().unwrap_or_default(),
+                source: e,
+            }
+        }
         e => in_data(args, e),
     })?;
     fit.model.save(&args.out)?;
+    let (what, residual) = if args.refine {
+        ("refined payload head", "tracking error RMS (a lead ahead)")
+    } else {
+        ("payload head", "position residual RMS")
+    };
     println!(
-        "payload head: {} joints × {} features from {} logged points; position residual RMS \
-         {:.4} → {:.4} rad -> {}",
+        "{what}: {} joints × {} features from {} logged points; {residual} {:.4} → {:.4} rad \
+         -> {}",
         init.joints.len(),
         deploy::payload::FEATURES,
         fit.points,

@@ -6,6 +6,11 @@
 //! the payload, beside the baseline and the unadapted model, and without the payload, to show
 //! what adaptation costs the no-payload case.
 //!
+//! A third adaptation refines the head from its own runs ([`learn::refine_payload_head`]): the
+//! head fitted on the first `round_minutes` of the logs, then N / `round_minutes` − 1 rounds,
+//! each a fresh `round_minutes` of training motions (seeded `sim::job_seed(data_seed, round)`)
+//! run with the current head's commands, so it too has used N minutes of payload logs in all.
+//!
 //! The logs for each N are collected afresh; since motion `i` and its noise depend only on
 //! (seed, `i`), a shorter log is the start of a longer one, as on an arm that keeps logging.
 //! Evaluation motion `i` gets the noise seed `sim::job_seed(seed, i)` in every run, as in the
@@ -41,6 +46,10 @@ pub struct AdaptationPlan {
     pub data_seed: u64,
     /// Fine-tuning options (default [`TrainConfig::finetune`]).
     pub finetune: TrainConfig,
+    /// Minutes of training motions per round of the refined head (module docs; 1).
+    pub round_minutes: f64,
+    /// How each round refines the head (default [`learn::Refine`]).
+    pub refine: learn::Refine,
 }
 
 impl AdaptationPlan {
@@ -58,6 +67,8 @@ impl AdaptationPlan {
                 seed,
                 ..TrainConfig::finetune(Arch::FinDwh)
             },
+            round_minutes: 1.0,
+            refine: learn::Refine::default(),
         }
     }
 
@@ -181,6 +192,89 @@ fn payload_head(
     Ok(model)
 }
 
+/// The refined heads (module docs) for each of `plan.minutes`, written to
+/// `<work>/fin_dwh_refined_<N>min.safetensors`; `None` where N is below one round. Rounds run
+/// once, in order, the head after each kept for the N that ends there.
+fn refined_heads(
+    setup: &Setup,
+    (base, head_plan): (&ModelFile, &learn::HeadPlan),
+    plan: &AdaptationPlan,
+    loaded: &Simulator,
+    work: &Path,
+) -> Result<Vec<Option<ModelFile>>, EvalError> {
+    let round = plan.round_minutes;
+    let rounds_for = |n: f64| (n >= round).then(|| (n / round).round() as usize - 1);
+    let last = plan.minutes.iter().filter_map(|&n| rounds_for(n)).max();
+    let Some(last) = last else {
+        return Ok(vec![None; plan.minutes.len()]);
+    };
+    let kg = plan.payload_kg;
+    let label = "adaptation, refined head";
+    let first = sim::dataset(
+        setup.profile,
+        round,
+        plan.data_seed,
+        Mode::PositionWId,
+        kg,
+        |_, _| {},
+    )
+    .map_err(|source| EvalError::Plant {
+        what: format!("{round} min of logs with {kg} kg"),
+        source: Box::new(source),
+    })?;
+    let learn_err = |r: usize, source| EvalError::Learn {
+        method: format!("payload head, refinement round {r}"),
+        source: Box::new(source),
+    };
+    let mut head = learn::fit_payload_head(base, &first, head_plan)
+        .map_err(|e| learn_err(0, e))?
+        .model;
+    let arm = setup.profile.model()?;
+    let limits = loaded.arm().limits();
+    let mut heads = vec![head.clone()];
+    for r in 1..=last {
+        (setup.progress)(label, r - 1, last);
+        let seed = sim::job_seed(plan.data_seed, r);
+        let motions = traj::training_set(&arm, &setup.profile.gen_config(), round, seed)?;
+        let net = deploy::Net::new(&head).map_err(|e| learn_err(r, e.into()))?;
+        let commands = motions
+            .iter()
+            .enumerate()
+            .map(|(index, m)| {
+                deploy::feedforward(&net, &m.traj, limits)
+                    .map(|c| c.0)
+                    .map_err(|source| EvalError::Deploy {
+                        method: format!("payload head, refinement round {r}"),
+                        index,
+                        source: Box::new(source),
+                    })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let run = (Mode::PositionWId, kg, seed);
+        let logs = sim::commanded_dataset(setup.profile, &motions, &commands, run, |_, _| {})?;
+        head = learn::refine_payload_head(&head, &logs, &plan.refine)
+            .map_err(|e| learn_err(r, e))?
+            .model;
+        heads.push(head.clone());
+    }
+    (setup.progress)(label, last, last);
+    plan.minutes
+        .iter()
+        .map(|&n| {
+            rounds_for(n)
+                .map(|k| {
+                    let out = work.join(format!("fin_dwh_refined_{n}min.safetensors"));
+                    heads[k].save(&out).map_err(|source| EvalError::Model {
+                        path: out,
+                        source: Box::new(source),
+                    })?;
+                    Ok(heads[k].clone())
+                })
+                .transpose()
+        })
+        .collect()
+}
+
 /// Runs `plan` from `base`, a FIN-DWH trained without payload, writing each fine-tuned model
 /// to `<work>/fin_dwh_adapt_<N>min.safetensors` (with its loss curve and checkpoint beside it),
 /// its correction lead and goal blend tuned again on the payload logs' last motions, with the
@@ -213,8 +307,9 @@ pub fn adaptation(
         com: setup.profile.payload.com,
         radius: setup.profile.payload.radius,
     };
+    let refined = refined_heads(setup, (base, &head_plan), plan, &loaded, work)?;
     let mut rows = Vec::with_capacity(plan.minutes.len());
-    for &minutes in &plan.minutes {
+    for (&minutes, refined) in plan.minutes.iter().zip(&refined) {
         let label = format!("adaptation {minutes} min");
         let collect = format!("{label}: collect");
         let data = sim::dataset(
@@ -245,22 +340,23 @@ pub fn adaptation(
             .as_ref()
             .map_or((0, 0), |t| (t.epochs, t.best_epoch));
         let head = payload_head(setup, (base, &head_plan), &data, &label, work, minutes)?;
-        let head = HeadStats {
-            payload: fin_dwh_pos(
-                setup,
-                &loaded,
-                &head,
-                &format!("{label}: payload head"),
-                &motions,
-            )?,
-            no_payload: fin_dwh_pos(
-                setup,
-                &free,
-                &head,
-                &format!("{label}: payload head, no payload"),
-                &motions,
-            )?,
+        let stats = |model: &ModelFile, what: &str| -> Result<HeadStats, EvalError> {
+            Ok(HeadStats {
+                payload: fin_dwh_pos(setup, &loaded, model, &format!("{label}: {what}"), &motions)?,
+                no_payload: fin_dwh_pos(
+                    setup,
+                    &free,
+                    model,
+                    &format!("{label}: {what}, no payload"),
+                    &motions,
+                )?,
+            })
         };
+        let head = stats(&head, "payload head")?;
+        let refined = refined
+            .as_ref()
+            .map(|m| stats(m, "refined payload head"))
+            .transpose()?;
         rows.push(AdaptationRow {
             minutes,
             trajectories: data.records.len(),
@@ -281,6 +377,7 @@ pub fn adaptation(
                 &motions,
             )?,
             head: Some(head),
+            refined,
         });
     }
     Ok(AdaptationSummary {

@@ -89,7 +89,7 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
     );
     let _ = writeln!(
         out,
-        "Beyond the paper: FIN-DWH, trained without payload, is adapted from N minutes recorded with a {} kg payload (training generator, seed {}): fine-tuned (`foresight train --init`), or given a payload head fitted to the same logs by least squares (`foresight train --init --payload-head`; the network unchanged, a linear correction on the payload's own torques, their saturation and the network's correction). Each is then evaluated on the first {} motions of the main set with the payload and without it. Joint position error per point (rad); the reference is the unadapted FIN-DWH without payload, {}. The baseline with the payload: {}.\n",
+        "Beyond the paper: FIN-DWH, trained without payload, is adapted from N minutes recorded with a {} kg payload (training generator, seed {}): fine-tuned (`foresight train --init`), or given a payload head fitted to the same logs by least squares (`foresight train --init --payload-head`; the network unchanged, a linear correction on the payload's own torques, their saturation, their high-passed part and the network's correction), or given that head fitted on the first minute and then refined round by round from its own runs, each round a fresh minute of training motions run with its commands (`foresight collect --model`, then `foresight train --init --payload-head --refine`), so N minutes of payload logs in all. Each is then evaluated on the first {} motions of the main set with the payload and without it. Joint position error per point (rad); the reference is the unadapted FIN-DWH without payload, {}. The baseline with the payload: {}.\n",
         a.payload_kg,
         a.data_seed,
         a.n,
@@ -124,6 +124,13 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
             let lead = format!("{} | {} | payload head", r.minutes, r.trajectories);
             row(out, a, &lead, (h.payload, h.no_payload), true);
         }
+        if let Some(h) = &r.refined {
+            let lead = format!(
+                "{} | — | payload head, refined from its own runs",
+                r.minutes
+            );
+            row(out, a, &lead, (h.payload, h.no_payload), true);
+        }
     }
     if let Some(l) = &a.limits {
         let ilc = (l.ilc_payload, l.ilc_no_payload);
@@ -144,9 +151,12 @@ pub(crate) fn section(out: &mut String, a: Option<&AdaptationSummary>) {
     let head = r.head.map_or(String::new(), |h| {
         format!("; payload head {}", verdict(h.payload.mean))
     });
+    let refined = r.refined.map_or(String::new(), |h| {
+        format!("; refined payload head {}", verdict(h.payload.mean))
+    });
     let _ = writeln!(
         out,
-        "\nTarget (issue 13): within {:.0}% of the no-payload error after {TARGET_MINUTES} minutes: fine-tune {}{head}.\n",
+        "\nTarget (issue 13): within {:.0}% of the no-payload error after {TARGET_MINUTES} minutes: fine-tune {}{head}{refined}.\n",
         100.0 * TARGET,
         verdict(r.payload.mean),
     );
