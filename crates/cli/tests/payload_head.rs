@@ -3,7 +3,9 @@
 //! carries the head (the network left as it was) and `foresight feedforward` runs it within
 //! the joint limits; missing or malformed options, a forward model and logs of another robot
 //! are refused with nothing written. Also, on simulated logs in-process: the fit gives back
-//! the weights that made the commands.
+//! the weights that made the commands. `foresight collect --model` logs the head's own
+//! commands, and `train --payload-head --refine` on those logs gives a head that tracks
+//! better on motions the logs never saw; logs of other commands are refused.
 
 mod common;
 
@@ -192,6 +194,131 @@ fn a_payload_head_is_fitted_written_and_fed_forward() {
         (1e-4..0.5).contains(&moved),
         "head offsets up to {moved} rad"
     );
+}
+
+/// Mean joint position error per point (rad, summed over joints) of `model`'s feed-forward on
+/// `motions`, on the simulated Baxter carrying `kg`.
+fn tracking(model: &Path, motions: &[traj::Sample], kg: f64) -> f64 {
+    let sim = sim::Simulator::new(&sim::Profile::baxter(), kg).unwrap();
+    let net = Net::new(&ModelFile::load(model).unwrap()).unwrap();
+    let mut sum = 0.0;
+    for (i, m) in motions.iter().enumerate() {
+        let d = &m.traj;
+        let (c, _) = deploy::feedforward(&net, d, sim.arm().limits()).unwrap();
+        let opts = sim::ExecuteOptions { full_rate: false };
+        let run = sim
+            .run(sim::Mode::PositionWId, d, &c, m.speed, 40 + i as u64, opts)
+            .unwrap();
+        let a = &run.recording.achieved;
+        let e: f64 = (0..d.len())
+            .map(|t| {
+                (0..7)
+                    .map(|j| (a.pos[(t, j)] - d.pos[(t, j)]).abs())
+                    .sum::<f64>()
+            })
+            .sum();
+        sum += e / d.len() as f64;
+    }
+    sum / motions.len() as f64
+}
+
+#[test]
+fn a_head_is_refined_from_logs_of_its_own_commands() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (plain, loaded) = (d.join("plain.fsd"), d.join("payload.fsd"));
+    collect("baxter", "0.3", "0", "1", &plain);
+    collect("baxter", "0.3", "1.1", "2", &loaded);
+    let init = d.join("base.safetensors");
+    base(&plain, &init);
+    let head = d.join("head.safetensors");
+    let shape = ["--payload-com", "0,0,0.05", "--payload-radius", "0.04"];
+    ok(&head_args(&loaded, &init, &head, &shape));
+
+    // Logs of the head's own commands: every command is its feed-forward for the motion.
+    let own = d.join("own.fsd");
+    let m = s(&head);
+    let collect_own = [
+        "collect",
+        "--minutes",
+        "0.5",
+        "--payload",
+        "1.1",
+        "--seed",
+        "3",
+    ];
+    ok(&[&collect_own[..], &["--model", m, "--out", s(&own)]].concat());
+    let logs = Dataset::load(&own).unwrap();
+    let net = Net::new(&ModelFile::load(&head).unwrap()).unwrap();
+    for (i, rec) in logs.records.iter().enumerate() {
+        let (c, _) = deploy::feedforward(&net, &rec.desired, &logs.meta.limits).unwrap();
+        assert_eq!(rec.command.pos, c.pos, "record {i}");
+        assert!(
+            (&rec.command.pos - &rec.desired.pos).amax() > 1e-4,
+            "record {i}"
+        );
+    }
+
+    let refined = d.join("refined.safetensors");
+    let text = ok(&head_args(&own, &head, &refined, &["--refine"]));
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("refined payload head: 7 joints × "))
+        .unwrap_or_else(|| panic!("{text}"));
+    let rms: Vec<f64> = line
+        .split("RMS (a lead ahead) ")
+        .nth(1)
+        .and_then(|r| r.split(" rad").next())
+        .unwrap_or_else(|| panic!("{line}"))
+        .split(" → ")
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(rms.len() == 2 && rms[1] < rms[0], "{line}");
+    let mut rest = ModelFile::load(&refined).unwrap();
+    let w = rest.robot.payload_head.take().unwrap().weights;
+    let mut before = ModelFile::load(&head).unwrap();
+    assert_ne!(w, before.robot.payload_head.take().unwrap().weights);
+    assert_eq!(rest, before, "only the head's weights change");
+
+    // On motions the logs never saw, the refined head tracks better with the payload.
+    let motions = eval::calibrate::eval_motions(&sim::Profile::baxter(), 4, 1.0, 1).unwrap();
+    let (e_head, e_refined) = (
+        tracking(&head, &motions, 1.1),
+        tracking(&refined, &motions, 1.1),
+    );
+    assert!(e_refined < 0.95 * e_head, "{e_refined} against {e_head}");
+
+    // Refused, nothing written: logs of other commands (the baseline's), a model without a
+    // head, and the fitting options beside --refine.
+    let out = d.join("never.safetensors");
+    let e = refused(&head_args(&loaded, &head, &out, &["--refine"]));
+    assert!(
+        e.contains(s(&loaded)) && e.contains("record 0") && e.contains("is not the model's"),
+        "{e}"
+    );
+    let e = refused(&head_args(&own, &init, &out, &["--refine"]));
+    assert!(
+        e.contains(&format!("--init {}", init.display())) && e.contains("no payload head"),
+        "{e}"
+    );
+    let e = refused(&head_args(
+        &own,
+        &head,
+        &out,
+        &["--refine", "--payload-radius", "0.1"],
+    ));
+    assert!(
+        e.contains("--payload-radius") && e.contains("--refine"),
+        "{e}"
+    );
+    let e = refused(&head_args(
+        &own,
+        &head,
+        &out,
+        &["--refine", "--refine-gain", "1.5"],
+    ));
+    assert!(e.contains("gain 1.5"), "{e}");
+    assert!(!out.exists());
 }
 
 #[test]

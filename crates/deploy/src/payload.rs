@@ -21,18 +21,26 @@
 //! - g_j − LP_τ(g_j) for τ in [`HIGH_PASS_S`] (s), the gravity torque minus its first-order
 //!   low-pass along the trajectory (started at the first point): what an inner integral that
 //!   *can* hold the load has not yet taken over (Sawyer's holds 2 kg; Baxter's cannot);
-//! - for o in −1, 0 and 1, the network's own correction (command minus desired; the position
-//!   correction in rad, the velocity correction in rad/s). A heavier arm needs a larger and
-//!   differently timed version of the correction the network learned without the payload;
+//! - for o in [`CORRECTION_AT`] (−3 … 3), the network's own correction (command minus
+//!   desired; the position correction in rad, the velocity correction in rad/s). A heavier
+//!   arm needs a larger and differently timed version of the correction the network learned
+//!   without the payload;
+//! - the desired motion at t: θ̇d (rad/s), θ̈d (rad/s²) and tanh(θ̇d / [`FRICTION_SPEED`]),
+//!   for what the network leaves of the joint's own viscous, inertial and Coulomb-friction
+//!   lag. These matter once the head is refined from its own runs (`learn::payload`): on
+//!   Baxter with 1.1 kg, after four one-minute rounds, 0.0185 rad without them, 0.0159 with
+//!   the first two and 0.0140 with all three; a second friction scale (0.2 rad/s) added
+//!   nothing (BENCHMARKS.md, session 21). They also help the hindsight fit itself (0.0229 →
+//!   0.0204 rad), and they are zero at rest;
 //! - 1: what is left of the static offset.
 //!
 //! Points before the first or after the last one repeat the end points. Over the goal blend's
 //! last samples (the model's [`GoalBlend`], as the network's correction is blended) the offset
 //! fades onto the offset for *holding* the goal: the features there with no motion, no
-//! high-passed part and no correction. The inner controller holds the final command until the
-//! arm settles, so what is left there must be a rest offset: where the integral holds the load
-//! the fit makes it small, where it cannot (Baxter) it is the sag. The velocity command gets
-//! the central difference of the offsets (rad/s): one-sided at the ends.
+//! high-passed part, no correction and no desired motion. The inner controller holds the final
+//! command until the arm settles, so what is left there must be a rest offset: where the
+//! integral holds the load the fit makes it small, where it cannot (Baxter) it is the sag. The
+//! velocity command gets the central difference of the offsets (rad/s): one-sided at the ends.
 //!
 //! **Where it runs.** [`crate::feedforward()`] applies the head after the goal blend and the
 //! matching acceleration, and before the limit check, at every point, the first one
@@ -61,12 +69,18 @@ pub const SCALES: [f64; 4] = [0.1, 0.3, 1.0, 3.0];
 pub const HIGH_PASS_S: [f64; 3] = [0.25, 0.5, 1.0];
 /// Offsets (points) of the payload-torque features.
 const TORQUE_AT: [isize; 2] = [0, 1];
-/// Offsets (points) of the network-correction features.
-const CORRECTION_AT: [isize; 3] = [-1, 0, 1];
+/// Offsets (points) of the network-correction features: ±1 was enough for the hindsight fit,
+/// ±3 tracks better once refined (0.0194 → 0.0185 rad, Baxter, four rounds).
+pub const CORRECTION_AT: [isize; 7] = [-3, -2, -1, 0, 1, 2, 3];
+/// Speed scale (rad/s) of the Coulomb-friction feature tanh(θ̇d / FRICTION_SPEED).
+pub const FRICTION_SPEED: f64 = 0.05;
+/// Desired-motion features: θ̇d, θ̈d and tanh(θ̇d / [`FRICTION_SPEED`]).
+const MOTION: usize = 3;
 /// Features per joint: the payload torques with their saturating parts, the high-passed
-/// gravity torques, the network's corrections (position and velocity), and the constant.
+/// gravity torques, the network's corrections (position and velocity), the desired motion,
+/// and the constant.
 pub const FEATURES: usize =
-    TORQUE_AT.len() * (2 + SCALES.len()) + HIGH_PASS_S.len() + CORRECTION_AT.len() * 2 + 1;
+    TORQUE_AT.len() * (2 + SCALES.len()) + HIGH_PASS_S.len() + CORRECTION_AT.len() * 2 + MOTION + 1;
 
 /// A payload head as stored in a model file (module docs).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -151,12 +165,14 @@ fn unit_payload(com: [f64; 3], radius: f64) -> Payload {
 
 /// One joint's features (module docs): the payload torques [gravity, motion] at each of
 /// [`TORQUE_AT`] with the gravity's saturating parts, the high-passed gravity, the network's
-/// [position, velocity] correction at each of [`CORRECTION_AT`], and the constant.
+/// [position, velocity] correction at each of [`CORRECTION_AT`], the desired [θ̇d, θ̈d], and
+/// the constant.
 fn fill(
     f: &mut [f64],
     torques: [[f64; 2]; TORQUE_AT.len()],
     hp: [f64; HIGH_PASS_S.len()],
     corr: [[f64; 2]; CORRECTION_AT.len()],
+    [v, a]: [f64; 2],
 ) {
     let mut k = 0;
     let mut put = |v: f64| {
@@ -172,6 +188,9 @@ fn fill(
     }
     hp.into_iter().for_each(&mut put);
     corr.into_iter().flatten().for_each(&mut put);
+    put(v);
+    put(a);
+    put((v / FRICTION_SPEED).tanh());
     put(1.0);
 }
 
@@ -226,6 +245,7 @@ impl HeadArm {
                     TORQUE_AT.map(|o| torques[at(t, o) * n + j]),
                     hp[t * n + j],
                     corr,
+                    [desired.vel[(t, j)], desired.acc[(t, j)]],
                 );
             }
         }
@@ -261,8 +281,8 @@ impl HeadArm {
     /// Adds the head's offsets to `cmd`, the corrected commands for `desired` ending by
     /// `blend`: w · φ to every position, blended over `blend`'s last samples (as the network's
     /// correction is) onto the offset for holding the goal at rest (the features there with no
-    /// motion, no high-passed part and no correction), and the offsets' central difference
-    /// (rad/s) to every velocity.
+    /// motion, no high-passed part, no correction and no desired motion), and the offsets'
+    /// central difference (rad/s) to every velocity.
     pub fn apply(
         &self,
         cmd: &mut Trajectory,
@@ -292,6 +312,7 @@ impl HeadArm {
                     rest,
                     [0.0; HIGH_PASS_S.len()],
                     [[0.0; 2]; CORRECTION_AT.len()],
+                    [0.0; 2],
                 );
                 let rest = dot(j, &f);
                 for t in t_len - k..t_len {

@@ -1,8 +1,8 @@
 //! The payload head (`deploy::payload`): its gravity feature against the Jacobian-transpose
-//! identity, what known weights add to the commands, its place in the model file, and how bad
-//! heads are refused.
+//! identity, what known weights add to the commands (the constant, the network's correction,
+//! the desired motion), its place in the model file, and how bad heads are refused.
 
-use deploy::payload::{FEATURES, HIGH_PASS_S};
+use deploy::payload::{CORRECTION_AT, FEATURES, HIGH_PASS_S};
 use deploy::{Arch, DeployError, ModelFile, Net, PayloadHead, Stepper};
 use nalgebra::{Matrix3, Vector3};
 use robot::Model;
@@ -12,7 +12,8 @@ use traj::Trajectory;
 /// correction at the point itself (see the module docs' order).
 const GRAVITY: usize = 0;
 const CONSTANT: usize = FEATURES - 1;
-const CORRECTION_HERE: usize = 2 * (2 + deploy::payload::SCALES.len()) + HIGH_PASS_S.len() + 2;
+const CORRECTION_HERE: usize =
+    2 * (2 + deploy::payload::SCALES.len()) + HIGH_PASS_S.len() + 2 * (CORRECTION_AT.len() / 2);
 
 const COM: [f64; 3] = [0.01, -0.02, 0.05];
 
@@ -121,6 +122,42 @@ fn a_constant_weight_offsets_every_position_and_no_velocity() {
             );
             assert!((b.vel[(t, j)] - a.vel[(t, j)]).abs() < 1e-9, "({t}, {j})");
             assert_eq!(b.acc[(t, j)], a.acc[(t, j)], "({t}, {j})");
+        }
+    }
+}
+
+/// The desired-motion features sit just before the constant: θ̇d, θ̈d, tanh(θ̇d / 0.05 rad/s).
+/// Each weight adds its multiple of that signal before the goal blend, and at the final point
+/// (at rest, where all three are zero) nothing.
+#[test]
+fn weights_on_the_desired_motion_add_velocity_acceleration_and_friction_sign() {
+    let d = desired();
+    let arm = Model::baxter_left();
+    let mut plain = model(only(CONSTANT, 0.0));
+    plain.robot.payload_head = None;
+    let net = Net::new(&plain).unwrap();
+    let (base, _) = deploy::feedforward(&net, &d, arm.limits()).unwrap();
+    let blend = net.goal_blend().samples(&d);
+    let friction = d.vel.map(|v| (v / 0.05).tanh());
+    let signals = [(0.02, &d.vel), (0.003, &d.acc), (0.004, &friction)];
+    for (i, (w, signal)) in signals.iter().enumerate() {
+        let headed = Net::new(&model(only(CONSTANT - 3 + i, *w))).unwrap();
+        let (cmd, _) = deploy::feedforward(&headed, &d, arm.limits()).unwrap();
+        let mut largest = 0.0f64;
+        for t in 0..d.len() - blend {
+            for j in 0..7 {
+                let (got, want) = (cmd.pos[(t, j)] - base.pos[(t, j)], w * signal[(t, j)]);
+                assert!(
+                    (got - want).abs() < 1e-12,
+                    "feature {i} ({t}, {j}): {got} vs {want}"
+                );
+                largest = largest.max(want.abs());
+            }
+        }
+        assert!(largest > 1e-4, "feature {i} is exercised: {largest}");
+        let last = d.len() - 1;
+        for j in 0..7 {
+            assert!((cmd.pos[(last, j)] - base.pos[(last, j)]).abs() < 1e-12);
         }
     }
 }

@@ -638,6 +638,7 @@ fn method_summary_with_improvement(f: f64) -> MethodSummary {
 /// 43 % of it, 1 minute 64 % and 5 minutes 78 %; without it the gap is 0.08 − 0.01 and the
 /// unadapted model closes 71 %. The 5-minute payload head (0.033 rad) is 10 % above the
 /// reference and closes 81 % of the payload gap; without the payload (0.07) it is 133 % above.
+/// The refined head (0.031) is 3 % above and closes 84 %; without the payload (0.05) 67 % above.
 fn adaptation() -> AdaptationSummary {
     let row = |minutes: f64, trajectories, payload: f64, no_payload: f64| AdaptationRow {
         minutes,
@@ -647,11 +648,16 @@ fn adaptation() -> AdaptationSummary {
         payload: st(payload, 0.002),
         no_payload: st(no_payload, 0.001),
         head: None,
+        refined: None,
     };
     let mut five = row(5.0, 90, 0.0354, 0.0306);
     five.head = Some(eval::HeadStats {
         payload: st(0.033, 0.002),
         no_payload: st(0.07, 0.003),
+    });
+    five.refined = Some(eval::HeadStats {
+        payload: st(0.031, 0.002),
+        no_payload: st(0.05, 0.003),
     });
     AdaptationSummary {
         payload_kg: 1.1,
@@ -687,6 +693,7 @@ fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_loa
         "| 1 | 18 | fine-tune, 40 epochs (kept 31) | 0.0450±0.0020 | 64% | 50% above | 0.0297±0.0010 | 1% below |",
         "| 5 | 90 | fine-tune, 40 epochs (kept 31) | 0.0354±0.0020 | 78% | 18% above | 0.0306±0.0010 | 2% above |",
         "| 5 | 90 | payload head | 0.0330±0.0020 | 81% | 10% above | 0.0700±0.0030 | 133% above |",
+        "| 5 | — | payload head, refined from its own runs | 0.0310±0.0020 | 84% | 3% above | 0.0500±0.0030 | 67% above |",
         "| ILC (oracle, not deployable) | — | — | 0.0200±0.0010 | 100% | 33% below | 0.0100±0.0010 | 67% below |",
         "the unadapted FIN-DWH closes 71% of the no-payload baseline → ILC gap (0.0800 → 0.0100 rad)",
         "each model's share of the gap with the payload (0.0900 → 0.0200 rad)",
@@ -695,7 +702,7 @@ fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_loa
     }
     assert!(
         md.contains(
-            "after 5 minutes: fine-tune **met** (18% above it); payload head **met** (10% above it)."
+            "after 5 minutes: fine-tune **met** (18% above it); payload head **met** (10% above it); refined payload head **met** (3% above it)."
         ),
         "{md}"
     );
@@ -733,6 +740,14 @@ fn adaptation_is_reported_against_the_no_payload_error_and_old_results_still_loa
     let e = write_report(&dir.path().join("nan_head"), &results, None).unwrap_err();
     assert!(
         matches!(&e, EvalError::NonFinite { field, .. } if field == "adaptation.rows[1].head.payload.mean"),
+        "{e}"
+    );
+    let mut nan = adaptation();
+    nan.rows[1].refined.as_mut().unwrap().no_payload.ci95 = f64::NAN;
+    results.adaptation = Some(nan);
+    let e = write_report(&dir.path().join("nan_refined"), &results, None).unwrap_err();
+    assert!(
+        matches!(&e, EvalError::NonFinite { field, .. } if field == "adaptation.rows[1].refined.no_payload.ci95"),
         "{e}"
     );
     let mut nan = adaptation();

@@ -197,17 +197,19 @@ fn gram(base: &ModelFile, data: &Dataset) -> Vec<DMatrix<f64>> {
 /// Physically plausible weights (feature order of `deploy::payload`): 0.01 rad per N m of
 /// payload gravity, 0.005 per N m of its motion torque, 0.003 rad per saturating part, 0.005
 /// per N m of high-passed gravity, 0.3 of the network's position correction and 0.02 s of
-/// its velocity correction, 0.01 rad constant; each scaled by 0.5–1 with a seeded sign.
+/// its velocity correction (at each offset), 0.01 s of the desired velocity, 0.001 s² of its
+/// acceleration, 0.003 rad of the friction sign, 0.01 rad constant; each scaled by 0.5–1 with
+/// a seeded sign.
 fn plausible(seed: u64, n: usize) -> Vec<f64> {
     let mut scales = Vec::with_capacity(FEATURES);
     for _ in 0..2 {
         scales.extend([0.01, 0.005, 0.003, 0.003, 0.003, 0.003]);
     }
     scales.extend([0.005; 3]);
-    for _ in 0..3 {
+    for _ in deploy::payload::CORRECTION_AT {
         scales.extend([0.3, 0.02]);
     }
-    scales.push(0.01);
+    scales.extend([0.01, 0.001, 0.003, 0.01]);
     assert_eq!(
         scales.len(),
         FEATURES,
