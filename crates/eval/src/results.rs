@@ -544,7 +544,7 @@ impl Finite for KindsSummary {
 
 impl Finite for AdaptationRow {
     fn check(&self, path: &str) -> Result<(), EvalError> {
-        check_fields!(self, path, minutes, payload, no_payload, head)
+        check_fields!(self, path, minutes, payload, no_payload, head, refined)
     }
 }
 
