@@ -110,20 +110,34 @@ fn baxter_move(arm: &robot::Model) -> Trajectory {
     traj::concat(&mv, &hold).unwrap()
 }
 
-#[test]
-fn a_payload_head_is_fitted_written_and_fed_forward() {
-    let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
+/// In `d`: 0.3 minutes of Baxter logs without payload (seed 1) and with 1.1 kg (seed 2), a base
+/// FIN-DWH on the first, and a head fitted to the second with the profile's payload shape
+/// (sim's baxter.toml, in the documented `x,y,z` form). The paths of the payload logs, the
+/// base and the head, and what the head's fit printed.
+fn fitted(
+    d: &Path,
+) -> (
+    std::path::PathBuf,
+    std::path::PathBuf,
+    std::path::PathBuf,
+    String,
+) {
     let (plain, loaded) = (d.join("plain.fsd"), d.join("payload.fsd"));
     collect("baxter", "0.3", "0", "1", &plain);
     collect("baxter", "0.3", "1.1", "2", &loaded);
     let init = d.join("base.safetensors");
     base(&plain, &init);
-
     let head = d.join("head.safetensors");
-    // The profile's payload shape (sim's baxter.toml), in the documented `x,y,z` form.
     let shape = ["--payload-com", "0,0,0.05", "--payload-radius", "0.04"];
     let text = ok(&head_args(&loaded, &init, &head, &shape));
+    (loaded, init, head, text)
+}
+
+#[test]
+fn a_payload_head_is_fitted_written_and_fed_forward() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (loaded, init, head, text) = fitted(d);
     let (points, before, after) = head_line(&text);
     let data = Dataset::load(&loaded).unwrap();
     let t_total: usize = data.records.iter().map(|r| r.desired.len()).sum();
@@ -226,14 +240,7 @@ fn tracking(model: &Path, motions: &[traj::Sample], kg: f64) -> f64 {
 fn a_head_is_refined_from_logs_of_its_own_commands() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let (plain, loaded) = (d.join("plain.fsd"), d.join("payload.fsd"));
-    collect("baxter", "0.3", "0", "1", &plain);
-    collect("baxter", "0.3", "1.1", "2", &loaded);
-    let init = d.join("base.safetensors");
-    base(&plain, &init);
-    let head = d.join("head.safetensors");
-    let shape = ["--payload-com", "0,0,0.05", "--payload-radius", "0.04"];
-    ok(&head_args(&loaded, &init, &head, &shape));
+    let (loaded, init, head, _) = fitted(d);
 
     // Logs of the head's own commands: every command is its feed-forward for the motion.
     let own = d.join("own.fsd");

@@ -88,46 +88,19 @@ pub fn fit_payload_head(
     };
     let built = head.build(&base.joints)?;
     let mut sums = Sums::new(n);
-    let mut points = 0usize;
     for (i, rec) in data.records.iter().enumerate() {
-        let t_len = rec.desired.len();
-        if rec.achieved.len() < t_len || rec.command.len() < t_len {
-            return Err(LearnError::Data(format!(
-                "record {i}: {} achieved and {} command samples for {t_len} desired",
-                rec.achieved.len(),
-                rec.command.len()
-            )));
-        }
+        check_lengths(i, rec)?;
         let mut achieved = rec.achieved.clone();
         for m in [&mut achieved.pos, &mut achieved.vel, &mut achieved.acc] {
-            *m = m.rows(0, t_len).into_owned();
+            *m = m.rows(0, rec.desired.len()).into_owned();
         }
         let (corrected, _) = deploy::corrected(&net, &achieved)?;
         let phi = built.features(&achieved, &corrected)?;
-        for t in 0..t_len {
-            for j in 0..n {
-                let r = rec.command.pos[(t, j)] - corrected.pos[(t, j)];
-                if !r.is_finite() {
-                    return Err(LearnError::NonFinite {
-                        what: format!("record {i} residual"),
-                        row: t,
-                        col: j,
-                    });
-                }
-                sums.add(
-                    j,
-                    &phi[(t * n + j) * FEATURES..(t * n + j + 1) * FEATURES],
-                    r,
-                );
-            }
-        }
-        points += t_len;
+        sums.add_record(i, &phi, "residual", |t, j| {
+            (rec.command.pos[(t, j)] - corrected.pos[(t, j)], t)
+        })?;
     }
-    if points < FEATURES {
-        return Err(LearnError::Data(format!(
-            "{points} logged points, the payload head needs at least {FEATURES}"
-        )));
-    }
+    let points = sums.points()?;
     let rss = sums.rss;
     let (weights, rss_after) = solve(&sums, &base.joints, 1.0)?;
     let mut model = base.clone();
@@ -141,11 +114,25 @@ pub fn fit_payload_head(
     })
 }
 
-/// The normal equations' sums per joint: ΦᵀΦ, Φᵀr, and Σ r² over all joints.
+/// A record whose achieved motion or commands are shorter than its desired motion.
+fn check_lengths(i: usize, rec: &record::Recording) -> Result<(), LearnError> {
+    let t_len = rec.desired.len();
+    if rec.achieved.len() < t_len || rec.command.len() < t_len {
+        return Err(LearnError::Data(format!(
+            "record {i}: {} achieved and {} command samples for {t_len} desired",
+            rec.achieved.len(),
+            rec.command.len()
+        )));
+    }
+    Ok(())
+}
+
+/// The normal equations' sums per joint: ΦᵀΦ, Φᵀr, Σ r² over all joints, and the points.
 struct Sums {
     ata: Vec<DMatrix<f64>>,
     atb: Vec<DVector<f64>>,
     rss: f64,
+    points: usize,
 }
 
 impl Sums {
@@ -154,15 +141,49 @@ impl Sums {
             ata: vec![DMatrix::zeros(FEATURES, FEATURES); n],
             atb: vec![DVector::zeros(FEATURES); n],
             rss: 0.0,
+            points: 0,
         }
     }
 
-    /// Adds joint `j`'s target `r` at a point with features `phi`.
-    fn add(&mut self, j: usize, phi: &[f64], r: f64) {
-        let x = DVector::from_column_slice(phi);
-        self.ata[j].ger(1.0, &x, &x, 1.0);
-        self.atb[j].axpy(r, &x, 1.0);
-        self.rss += r * r;
+    /// Adds record `i`'s points: `phi` their features (row-major, as `HeadArm::features`
+    /// gives them), `target(t, j)` the value to explain at point t, joint j, with the row it
+    /// was read at; `what` names it when it is not finite.
+    fn add_record(
+        &mut self,
+        i: usize,
+        phi: &[f64],
+        what: &str,
+        target: impl Fn(usize, usize) -> (f64, usize),
+    ) -> Result<(), LearnError> {
+        let n = self.ata.len();
+        for (k, f) in phi.chunks_exact(FEATURES).enumerate() {
+            let (t, j) = (k / n, k % n);
+            let (r, row) = target(t, j);
+            if !r.is_finite() {
+                return Err(LearnError::NonFinite {
+                    what: format!("record {i} {what}"),
+                    row,
+                    col: j,
+                });
+            }
+            let x = DVector::from_column_slice(f);
+            self.ata[j].ger(1.0, &x, &x, 1.0);
+            self.atb[j].axpy(r, &x, 1.0);
+            self.rss += r * r;
+        }
+        self.points += phi.len() / (n * FEATURES);
+        Ok(())
+    }
+
+    /// The points added, if enough to determine the weights.
+    fn points(&self) -> Result<usize, LearnError> {
+        if self.points < FEATURES {
+            return Err(LearnError::Data(format!(
+                "{} logged points, the payload head needs at least {FEATURES}",
+                self.points
+            )));
+        }
+        Ok(self.points)
     }
 }
 
@@ -244,19 +265,11 @@ pub fn refine_payload_head(
     let bare = Net::new(&bare)?;
     let n = model.joints.len();
     let mut sums = Sums::new(n);
-    let mut points = 0usize;
     for (i, rec) in data.records.iter().enumerate() {
+        check_lengths(i, rec)?;
         let d = &rec.desired;
-        let t_len = d.len();
-        if rec.achieved.len() < t_len || rec.command.len() < t_len {
-            return Err(LearnError::Data(format!(
-                "record {i}: {} achieved and {} command samples for {t_len} desired",
-                rec.achieved.len(),
-                rec.command.len()
-            )));
-        }
         let (own, _) = deploy::feedforward(&net, d, &data.meta.limits)?;
-        for t in 0..t_len {
+        for t in 0..d.len() {
             for j in 0..n {
                 let gap = (rec.command.pos[(t, j)] - own.pos[(t, j)]).abs();
                 if gap.is_nan() || gap > SAME_COMMAND_RAD {
@@ -272,31 +285,13 @@ pub fn refine_payload_head(
         }
         let (corrected, _) = deploy::corrected(&bare, d)?;
         let phi = built.features(d, &corrected)?;
-        for t in 0..t_len {
-            let r = (t + step.lead).min(t_len - 1);
-            for j in 0..n {
-                let e = d.pos[(r, j)] - rec.achieved.pos[(r, j)];
-                if !e.is_finite() {
-                    return Err(LearnError::NonFinite {
-                        what: format!("record {i} tracking error"),
-                        row: r,
-                        col: j,
-                    });
-                }
-                sums.add(
-                    j,
-                    &phi[(t * n + j) * FEATURES..(t * n + j + 1) * FEATURES],
-                    e,
-                );
-            }
-        }
-        points += t_len;
+        let last = d.len() - 1;
+        sums.add_record(i, &phi, "tracking error", |t, j| {
+            let r = (t + step.lead).min(last);
+            (d.pos[(r, j)] - rec.achieved.pos[(r, j)], r)
+        })?;
     }
-    if points < FEATURES {
-        return Err(LearnError::Data(format!(
-            "{points} logged points, the payload head needs at least {FEATURES}"
-        )));
-    }
+    let points = sums.points()?;
     let (dw, rss_after) = solve(&sums, &model.joints, step.gain)?;
     let mut out = model.clone();
     let weights = &mut out
