@@ -48,6 +48,7 @@ fn a_minute_of_payload_logs_fine_tunes_fin_dwh_and_is_scored_like_the_payload_ta
             lr: 3e-3,
             ..AdaptationPlan::issue(SEED).finetune
         },
+        round_minutes: 0.5,
         ..AdaptationPlan::issue(SEED)
     };
     assert_eq!(plan.payload_kg, 1.1);
@@ -151,6 +152,24 @@ fn a_minute_of_payload_logs_fine_tunes_fin_dwh_and_is_scored_like_the_payload_ta
         a.unadapted_payload
     );
 
+    // The refined head (half a minute fitted, one half-minute round): the base's network with
+    // a head of other weights, scored the same way, and better with the payload than the
+    // unadapted model.
+    let refined = ModelFile::load(&dir.path().join("fin_dwh_refined_1min.safetensors")).unwrap();
+    let mut network = refined.clone();
+    let weights = network.robot.payload_head.take().unwrap().weights;
+    assert!(network == saved, "only the head is new");
+    assert_ne!(weights, head.robot.payload_head.as_ref().unwrap().weights);
+    let with_refined = Methods {
+        fin_dwh: Some(&refined),
+        ..Methods::default()
+    };
+    let table = payload_table(&setup, &with_refined, &motions, &[1.1, 0.0]).unwrap();
+    let stats = row.refined.expect("one round fits in a minute");
+    assert_eq!(stats.payload, table[1].pos);
+    assert_eq!(stats.no_payload, table[3].pos);
+    assert!(stats.payload.mean < a.unadapted_payload.mean, "{stats:?}");
+
     // The fine-tuned file: from the base, its FIN untouched, better on the payload logs than
     // the base was before the first step.
     assert_eq!(tuned.fin, base.fin);
@@ -198,6 +217,18 @@ fn a_bad_plan_or_base_is_refused_before_anything_runs() {
         ..issue.clone()
     };
     assert_eq!(what(&empty, &fc), "adaptation minutes");
+    for round_minutes in [0.0, f64::NAN] {
+        let plan = AdaptationPlan {
+            round_minutes,
+            ..issue.clone()
+        };
+        assert_eq!(what(&plan, &fc), "adaptation round_minutes");
+    }
+    let plan = AdaptationPlan {
+        refine: learn::Refine { gain: 2.0, lead: 4 },
+        ..issue.clone()
+    };
+    assert_eq!(what(&plan, &fc), "adaptation refine");
     let negative = AdaptationPlan {
         minutes: vec![1.0, -2.0],
         ..issue.clone()

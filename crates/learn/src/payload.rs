@@ -231,6 +231,19 @@ pub const MAX_LEAD: usize = 20;
 /// simulator they match exactly).
 const SAME_COMMAND_RAD: f64 = 1e-3;
 
+impl Refine {
+    /// Refuses a gain outside 0 < γ ≤ 1 or a lead beyond [`MAX_LEAD`].
+    pub fn check(&self) -> Result<(), LearnError> {
+        if !(self.gain.is_finite() && self.gain > 0.0 && self.gain <= 1.0) || self.lead > MAX_LEAD {
+            return Err(LearnError::Config(format!(
+                "payload head refinement: gain {} (need 0 < γ ≤ 1) and lead {} samples (need ≤ {MAX_LEAD})",
+                self.gain, self.lead
+            )));
+        }
+        Ok(())
+    }
+}
+
 impl Default for Refine {
     /// γ = 0.5, λ = 4 samples: the best of the scan in the module docs.
     fn default() -> Refine {
@@ -248,12 +261,7 @@ pub fn refine_payload_head(
     data: &Dataset,
     step: &Refine,
 ) -> Result<HeadFit, LearnError> {
-    if !(step.gain.is_finite() && step.gain > 0.0 && step.gain <= 1.0) || step.lead > MAX_LEAD {
-        return Err(LearnError::Config(format!(
-            "payload head refinement: gain {} (need 0 < γ ≤ 1) and lead {} samples (need ≤ {MAX_LEAD})",
-            step.gain, step.lead
-        )));
-    }
+    step.check()?;
     let Some(head) = &model.robot.payload_head else {
         return Err(LearnError::NoPayloadHead);
     };

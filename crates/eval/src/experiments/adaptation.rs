@@ -7,7 +7,8 @@
 //! what adaptation costs the no-payload case.
 //!
 //! A third adaptation refines the head from its own runs ([`learn::refine_payload_head`]): the
-//! head fitted on the first `round_minutes` of the logs, then N / `round_minutes` − 1 rounds,
+//! head fitted on the first `round_minutes` of the logs, then N / `round_minutes` − 1 rounds
+//! (rounded to whole rounds; none below one round),
 //! each a fresh `round_minutes` of training motions (seeded `sim::job_seed(data_seed, round)`)
 //! run with the current head's commands, so it too has used N minutes of payload logs in all.
 //!
@@ -72,8 +73,9 @@ impl AdaptationPlan {
         }
     }
 
-    /// Rejects an empty or non-positive list of minutes, a non-positive payload or speed, and
-    /// fewer than two evaluation motions (no confidence interval).
+    /// Rejects an empty or non-positive list of minutes, a non-positive payload or speed,
+    /// fewer than two evaluation motions (no confidence interval), a non-positive round and a
+    /// refinement step out of range.
     pub fn validate(&self) -> Result<(), EvalError> {
         let bad = |what, value: String| Err(EvalError::InvalidOption { what, value });
         if self.minutes.is_empty() {
@@ -93,6 +95,15 @@ impl AdaptationPlan {
                 "adaptation n_eval",
                 format!("{} (at least 2 for a confidence interval)", self.n_eval),
             );
+        }
+        if !(self.round_minutes.is_finite() && self.round_minutes > 0.0) {
+            return bad(
+                "adaptation round_minutes",
+                format!("{} min", self.round_minutes),
+            );
+        }
+        if let Err(e) = self.refine.check() {
+            return bad("adaptation refine", e.to_string());
         }
         Ok(())
     }
