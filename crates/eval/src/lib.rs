@@ -29,9 +29,9 @@ mod stat;
 pub use error::EvalError;
 pub use experiments::examples::{EefPaths, ExampleData, JointSeries, PregraspTrace};
 pub use experiments::{
-    adaptation, examples, kinds_suite, lookahead_study, main_table, mix_study, payload_table,
-    pregrasp, run_all, speed_sweep, tune_and_save, tune_blend, tune_lead, tuning_motions,
-    AdaptationPlan, BlendPlan, LeadPlan, LookaheadEpoch, Methods, MixRow, MixStudy,
+    adaptation, examples, kinds_suite, lookahead_study, main_table, mix_study, own_runs,
+    payload_table, pregrasp, run_all, speed_sweep, tune_and_save, tune_blend, tune_lead,
+    tuning_motions, AdaptationPlan, BlendPlan, LeadPlan, LookaheadEpoch, Methods, MixRow, MixStudy,
     PregraspGeometry, Progress, Scale, Setup, BLEND_MOTIONS, BLEND_POS_TOLERANCE, BLEND_SOONER_SE,
     LEAD_MOTIONS,
 };

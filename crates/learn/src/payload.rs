@@ -262,15 +262,14 @@ pub fn refine_payload_head(
     step: &Refine,
 ) -> Result<HeadFit, LearnError> {
     step.check()?;
-    let Some(head) = &model.robot.payload_head else {
+    if model.robot.payload_head.is_none() {
         return Err(LearnError::NoPayloadHead);
-    };
+    }
     crate::train::check_init(model.arch, model, data)?;
     let net = Net::new(model)?;
-    let built = head.build(&model.joints)?;
-    let mut bare = model.clone();
-    bare.robot.payload_head = None;
-    let bare = Net::new(&bare)?;
+    // The head as `Net::new` built it; `deploy::corrected` stops before the head, so `net`
+    // also gives the network's corrected commands the features read.
+    let built = net.payload_head().ok_or(LearnError::NoPayloadHead)?;
     let n = model.joints.len();
     let mut sums = Sums::new(n);
     for (i, rec) in data.records.iter().enumerate() {
@@ -291,7 +290,7 @@ pub fn refine_payload_head(
                 }
             }
         }
-        let (corrected, _) = deploy::corrected(&bare, d)?;
+        let (corrected, _) = deploy::corrected(&net, d)?;
         let phi = built.features(d, &corrected)?;
         let last = d.len() - 1;
         sums.add_record(i, &phi, "tracking error", |t, j| {

@@ -64,6 +64,11 @@ pub enum CollectError {
         path: PathBuf,
         source: deploy::DeployError,
     },
+    #[error("--model {}: {source}", path.display())]
+    Runs {
+        path: PathBuf,
+        source: Box<eval::EvalError>,
+    },
     #[error(transparent)]
     Trajectory(#[from] traj::TrajError),
 }
@@ -107,15 +112,14 @@ pub fn run(args: &Args) -> Result<(), CollectError> {
             let arm = profile.model()?;
             let motions =
                 traj::mixed_training_set(&arm, &profile.gen_config(), &mix, minutes, seed)?;
-            let path = args.model.clone().unwrap_or_default();
-            let commands = motions
-                .iter()
-                .map(|m| deploy::feedforward(net, &m.traj, arm.limits()))
-                .collect::<Result<Vec<_>, _>>();
-            let commands = commands.map_err(|source| CollectError::Model { path, source })?;
-            let commands: Vec<_> = commands.into_iter().map(|c| c.0).collect();
             let run = (mode, payload, seed);
-            let data = sim::commanded_dataset(&profile, &motions, &commands, run, progress)?;
+            let data =
+                eval::own_runs(&profile, net, &motions, run, progress).map_err(|source| {
+                    CollectError::Runs {
+                        path: args.model.clone().unwrap_or_default(),
+                        source: Box::new(source),
+                    }
+                })?;
             (data, vec![])
         }
         (None, None) => (

@@ -203,6 +203,36 @@ fn payload_head(
     Ok(model)
 }
 
+/// The logs of `net`'s feed-forward run on `motions` on `profile`'s plant (`run`: mode,
+/// payload in kg, noise seed; [`sim::commanded_dataset`]): what a refinement round, or
+/// `foresight collect --model`, records. Commands are clamped into the profile arm's limits,
+/// as deployment clamps them.
+pub fn own_runs(
+    profile: &sim::Profile,
+    net: &deploy::Net,
+    motions: &[Sample],
+    run: (Mode, f64, u64),
+    progress: impl Fn(usize, usize) + Sync,
+) -> Result<record::Dataset, EvalError> {
+    let arm = profile.model()?;
+    let commands = motions
+        .iter()
+        .enumerate()
+        .map(|(index, m)| {
+            deploy::feedforward(net, &m.traj, arm.limits())
+                .map(|c| c.0)
+                .map_err(|source| EvalError::Deploy {
+                    method: "feed-forward of the motions to log".into(),
+                    index,
+                    source: Box::new(source),
+                })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(sim::commanded_dataset(
+        profile, motions, &commands, run, progress,
+    )?)
+}
+
 /// The refined heads (module docs) for each of `plan.minutes`, written to
 /// `<work>/fin_dwh_refined_<N>min.safetensors`; `None` where N is below one round. Rounds run
 /// once, in order, the head after each kept for the N that ends there.
@@ -210,7 +240,6 @@ fn refined_heads(
     setup: &Setup,
     (base, head_plan): (&ModelFile, &learn::HeadPlan),
     plan: &AdaptationPlan,
-    loaded: &Simulator,
     work: &Path,
 ) -> Result<Vec<Option<ModelFile>>, EvalError> {
     let round = plan.round_minutes;
@@ -241,28 +270,14 @@ fn refined_heads(
         .map_err(|e| learn_err(0, e))?
         .model;
     let arm = setup.profile.model()?;
-    let limits = loaded.arm().limits();
     let mut heads = vec![head.clone()];
     for r in 1..=last {
         (setup.progress)(label, r - 1, last);
         let seed = sim::job_seed(plan.data_seed, r);
         let motions = traj::training_set(&arm, &setup.profile.gen_config(), round, seed)?;
         let net = deploy::Net::new(&head).map_err(|e| learn_err(r, e.into()))?;
-        let commands = motions
-            .iter()
-            .enumerate()
-            .map(|(index, m)| {
-                deploy::feedforward(&net, &m.traj, limits)
-                    .map(|c| c.0)
-                    .map_err(|source| EvalError::Deploy {
-                        method: format!("payload head, refinement round {r}"),
-                        index,
-                        source: Box::new(source),
-                    })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
         let run = (Mode::PositionWId, kg, seed);
-        let logs = sim::commanded_dataset(setup.profile, &motions, &commands, run, |_, _| {})?;
+        let logs = own_runs(setup.profile, &net, &motions, run, |_, _| {})?;
         head = learn::refine_payload_head(&head, &logs, &plan.refine)
             .map_err(|e| learn_err(r, e))?
             .model;
@@ -318,7 +333,7 @@ pub fn adaptation(
         com: setup.profile.payload.com,
         radius: setup.profile.payload.radius,
     };
-    let refined = refined_heads(setup, (base, &head_plan), plan, &loaded, work)?;
+    let refined = refined_heads(setup, (base, &head_plan), plan, work)?;
     let mut rows = Vec::with_capacity(plan.minutes.len());
     for (&minutes, refined) in plan.minutes.iter().zip(&refined) {
         let label = format!("adaptation {minutes} min");

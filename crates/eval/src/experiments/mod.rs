@@ -22,7 +22,7 @@ mod setup;
 mod speed;
 pub mod tune;
 
-pub use adaptation::{adaptation, AdaptationPlan};
+pub use adaptation::{adaptation, own_runs, AdaptationPlan};
 pub use examples::examples;
 pub use kinds::{kinds_suite, mix_study, MixRow, MixStudy};
 pub use lookahead::{lookahead_study, LookaheadEpoch};
