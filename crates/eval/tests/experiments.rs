@@ -485,7 +485,7 @@ fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
 
 /// With a payload Baxter's inner integral cannot hold, the baseline sags at the start and at
 /// the goal. The oracle learns both: its first command leans against the sag it sees at the
-/// start, its final command holds an offset, and the arm ends up much closer to the goal.
+/// start, its final command holds an offset, and the arm comes to rest much closer to the goal.
 #[test]
 fn ilc_learns_the_start_and_the_hold_under_a_payload() {
     use eval::experiments::ilc::{learn, IlcOptions};
@@ -494,12 +494,21 @@ fn ilc_learns_the_start_and_the_hold_under_a_payload() {
     let m = &eval::calibrate::eval_motions(&profile, 1, 1.0, SEED).unwrap()[0];
     let sim = sim::Simulator::new(&profile, 1.1).unwrap();
     let d = &m.traj;
+    // Each command held 4 s past the end: the last row is where the arm rests.
+    let rest = (4.0 / d.dt) as usize;
     let run = |c: &traj::Trajectory| {
         let opts = ExecuteOptions { full_rate: false };
-        sim.run(Mode::PositionWId, d, c, m.speed, 3, opts)
-            .unwrap()
-            .recording
-            .achieved
+        sim.run(
+            Mode::PositionWId,
+            &d.held(rest),
+            &c.held(rest),
+            m.speed,
+            3,
+            opts,
+        )
+        .unwrap()
+        .recording
+        .achieved
     };
     let base = run(d);
     let l = learn(&sim, d, m.speed, 7, &IlcOptions::default()).unwrap();
@@ -534,6 +543,53 @@ fn ilc_learns_the_start_and_the_hold_under_a_payload() {
         sagging >= 2,
         "the payload should make the start sag on several joints"
     );
+}
+
+/// The oracle's hold offset comes from where the arm rests, not from where it passes at the
+/// settle verdict: without a payload the integral holds the arm, so the learned command leaves
+/// it at the goal long after the end. Read at the verdict, the offset chased the arm's
+/// overshoot and the arm came to rest outside the arrival band (Sawyer: every one of 20
+/// main motions, 8–26 mrad off 4 s after the end).
+#[test]
+fn ilc_leaves_no_standing_offset_where_the_integral_holds() {
+    use eval::experiments::ilc::{learn, IlcOptions};
+    use sim::{ExecuteOptions, Mode};
+    let profile = Profile::sawyer();
+    let sim = sim::Simulator::new(&profile, 0.0).unwrap();
+    for m in &eval::calibrate::eval_motions(&profile, 2, 1.0, SEED).unwrap() {
+        let d = &m.traj;
+        let l = learn(&sim, d, m.speed, 7, &IlcOptions::default()).unwrap();
+        let rest = (4.0 / d.dt) as usize;
+        let opts = ExecuteOptions { full_rate: false };
+        let (held, sent) = (d.held(rest), l.command.held(rest));
+        let a = sim
+            .run(Mode::PositionWId, &held, &sent, m.speed, 3, opts)
+            .unwrap();
+        let last = held.len() - 1;
+        for j in 0..d.dof() {
+            let off = (a.recording.achieved.pos[(last, j)] - d.pos[(d.len() - 1, j)]).abs();
+            assert!(
+                off < profile.settle.pos_tol,
+                "joint {j}: {off} rad off the goal 4 s after the end"
+            );
+        }
+    }
+    let m = &eval::calibrate::eval_motions(&profile, 1, 1.0, SEED).unwrap()[0];
+    for bad in [f64::NAN, f64::INFINITY, -1.0, 61.0] {
+        let opts = IlcOptions {
+            rest_s: bad,
+            ..IlcOptions::default()
+        };
+        match learn(&sim, &m.traj, m.speed, 7, &opts) {
+            Err(eval::EvalError::InvalidOption { what, value }) => {
+                assert!(
+                    what.contains("rest") && value.contains(" s"),
+                    "{what}: {value}"
+                )
+            }
+            other => panic!("rest {bad} s: {:?}", other.map(|l| l.history)),
+        }
+    }
 }
 
 /// The identity FC plus one ReLU path: joint 0's position correction is

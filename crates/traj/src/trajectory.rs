@@ -52,6 +52,25 @@ impl Trajectory {
         self.joints.len()
     }
 
+    /// This trajectory followed by `extra` samples that repeat its last one: what a
+    /// trajectory server that holds the final point sends on after the end. An empty
+    /// trajectory stays empty.
+    pub fn held(&self, extra: usize) -> Trajectory {
+        let (t_len, n) = (self.len(), self.dof());
+        if t_len == 0 {
+            return self.clone();
+        }
+        let grow =
+            |m: &DMatrix<f64>| DMatrix::from_fn(t_len + extra, n, |t, j| m[(t.min(t_len - 1), j)]);
+        Trajectory {
+            dt: self.dt,
+            joints: self.joints.clone(),
+            pos: grow(&self.pos),
+            vel: grow(&self.vel),
+            acc: grow(&self.acc),
+        }
+    }
+
     /// Duration from the first to the last sample (s).
     pub fn duration(&self) -> f64 {
         self.len().saturating_sub(1) as f64 * self.dt
@@ -174,6 +193,32 @@ mod tests {
             effort: 10.0,
             acceleration: None,
         }
+    }
+
+    #[test]
+    fn held_repeats_the_last_sample() {
+        let mut tr = Trajectory::zeros(0.05, vec!["a".into(), "b".into()], 3);
+        for t in 0..3 {
+            for j in 0..2 {
+                tr.pos[(t, j)] = (t * 10 + j) as f64;
+                tr.vel[(t, j)] = -((t * 10 + j) as f64);
+                tr.acc[(t, j)] = 0.5 * (t + j) as f64;
+            }
+        }
+        let h = tr.held(4);
+        assert_eq!((h.len(), h.dof(), h.dt), (7, 2, 0.05));
+        for t in 0..7 {
+            for j in 0..2 {
+                let s = t.min(2);
+                assert_eq!(h.pos[(t, j)], tr.pos[(s, j)]);
+                assert_eq!(h.vel[(t, j)], tr.vel[(s, j)]);
+                assert_eq!(h.acc[(t, j)], tr.acc[(s, j)]);
+            }
+        }
+        assert_eq!(tr.held(0), tr);
+        assert!(Trajectory::zeros(0.05, vec!["a".into()], 0)
+            .held(3)
+            .is_empty());
     }
 
     #[test]

@@ -36,10 +36,14 @@
 //! accumulate in an unblended command u_k, and the arm is sent
 //! θd + w(t)·(u_k − θd) + (1 − w(t))·h_k with the learned models' per-sample share w
 //! (`record::GoalBlend::kept`). After each execution h_{k+1} = h_k + γ_h (θd(T − 1) − θa,k(end)),
-//! from where the arm ended up (the last recorded row, after the settle phase), so the arm
-//! settles at the goal even where holding it needs a standing command offset, as the payload
-//! head's rest offset does (`deploy::payload`). Without a payload, h only takes up the few
-//! mrad of sag that the integral leaves.
+//! from where the arm comes to rest: each learning execution holds its final command for
+//! [`IlcOptions::rest_s`] (3 s) past the end, and θa,k(end) is the last row after that hold and
+//! the settle phase. So the arm rests at the goal even where holding it needs a standing
+//! command offset, as the payload head's rest offset does (`deploy::payload`); where the
+//! integral can hold the arm, h stays near 0. Read at the settle verdict instead (until
+//! 2026-12-25), h chased the arm's passing position: on Sawyer it grew to 8–17 mrad, the
+//! oracle's arm drifted out of the arrival band once counted as settled, and 20 of 20 main
+//! motions rested outside it 4 s after the end (BENCHMARKS.md, session 22).
 //! Before the start and the hold were learned, Baxter's oracle with 1.1 kg had 0.0139 rad
 //! and 2.70 s extra time on 20 main motions; with them 0.0047 rad and 0.035 s (0.0040 rad
 //! either way without the payload; BENCHMARKS.md, session 21). Positions and velocities of
@@ -86,6 +90,9 @@ impl Law {
     };
 }
 
+/// Longest [`IlcOptions::rest_s`] (s).
+pub const MAX_REST_S: f64 = 60.0;
+
 /// Settings of the ILC oracle.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IlcOptions {
@@ -100,6 +107,10 @@ pub struct IlcOptions {
     pub patience: usize,
     /// Gain γ_h of the hold offset's update from the final position error (module docs).
     pub hold_gain: f64,
+    /// How long each learning execution holds its final command past the end before the arm's
+    /// resting position is read for the hold offset's update (s, 0 to [`MAX_REST_S`]; module
+    /// docs).
+    pub rest_s: f64,
 }
 
 impl Default for IlcOptions {
@@ -110,6 +121,7 @@ impl Default for IlcOptions {
             filter_window: 15,
             patience: 3,
             hold_gain: 0.5,
+            rest_s: 3.0,
         }
     }
 }
@@ -148,6 +160,20 @@ pub fn learn(
     let sg = SavGol::new(opts.filter_window.min(largest_odd).max(3), 2)?;
     let blend = sim.profile().goal_blend.samples(desired);
     let limits = sim.arm().limits();
+    // Each learning execution holds the goal and the final command `rest` samples past the
+    // end (module docs); its first T rows are those of a plain execution.
+    if !(opts.rest_s.is_finite() && (0.0..=MAX_REST_S).contains(&opts.rest_s)) {
+        return Err(EvalError::InvalidOption {
+            what: "ILC rest before the hold update",
+            value: format!("{} s (0 to {MAX_REST_S} s)", opts.rest_s),
+        });
+    }
+    let rest = if opts.hold_gain == 0.0 {
+        0
+    } else {
+        (opts.rest_s / desired.dt).round() as usize
+    };
+    let held = desired.held(rest);
     let mut best = (f64::INFINITY, desired.clone());
     let mut history = Vec::with_capacity(opts.iterations * opts.laws.len());
     let (mut e, mut f) = (vec![0.0; t_len], vec![0.0; t_len]);
@@ -163,8 +189,8 @@ pub fn learn(
             let run = sim
                 .run(
                     Mode::PositionWId,
-                    desired,
-                    &command,
+                    &held,
+                    &command.held(rest),
                     speed,
                     s,
                     ExecuteOptions::default(),

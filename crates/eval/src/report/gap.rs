@@ -37,9 +37,10 @@ pub(crate) fn gap_table(out: &mut String, r: &Results) {
     );
     let _ = writeln!(
         out,
-        "The ILC oracle learns each held-out motion by repeating it on the plant (up to {} times for each of its {} learning laws, keeping the best command), so it is not deployable; it bounds what any feed-forward can do here. 100 % = as good as ILC, 0 % = no better than the baseline. Gap (baseline − ILC): position {:.4} rad, velocity {:.4} rad/s, EEF {:.3} cm, extra time {:.2} s.\n",
+        "The ILC oracle learns each held-out motion by repeating it on the plant (up to {} times for each of its {} learning laws, keeping the best command), so it is not deployable; it bounds what any feed-forward can do here. Its updates reach the first command, and its final command holds an offset learned from where the arm rests {} s after the end (near 0 where the inner integral holds the arm). 100 % = as good as ILC, 0 % = no better than the baseline. Gap (baseline − ILC): position {:.4} rad, velocity {:.4} rad/s, EEF {:.3} cm, extra time {:.2} s.\n",
         ilc.iterations,
         ilc.laws.len(),
+        ilc.rest_s,
         b[0] - i[0], b[1] - i[1], b[2] - i[2], b[3] - i[3]
     );
     head(
