@@ -106,17 +106,17 @@ pub fn run(args: &Args) -> Result<(), TuneCmdError> {
             "with that lead, per goal blend (D: the final deceleration; the first is the model's) on the last {}:",
             eval::BLEND_MOTIONS.min(data.records.len())
         );
-        for p in &row.blend_curve {
+        let rules: Vec<String> = row.blend_curve.iter().map(|p| p.rule.to_string()).collect();
+        let width = rules.iter().map(|r| r.chars().count()).max().unwrap_or(0);
+        for (p, rule) in row.blend_curve.iter().zip(&rules) {
             let kept = if p.rule == row.goal_blend {
                 "  (kept)"
             } else {
                 ""
             };
             println!(
-                "  {:26}  {:.4} rad  {:.3} s extra{kept}",
-                p.rule.to_string(),
-                p.pos,
-                p.extra_s
+                "  {rule:width$}  {:.4} rad  {:.3} s extra{kept}",
+                p.pos, p.extra_s
             );
         }
     }
