@@ -121,14 +121,17 @@ fn a_minute_of_payload_logs_fine_tunes_fin_dwh_and_is_scored_like_the_payload_ta
 
     // The fine-tune is scored on the study's evaluation motions (never its own logs), with
     // and without the payload, as Table III scores a model.
-    let tuned = ModelFile::load(&dir.path().join("fin_dwh_adapt_1min.safetensors")).unwrap();
-    let adapted = Methods {
-        fin_dwh: Some(&tuned),
-        ..Methods::default()
+    // A model's position error as Table III scores it: with the payload, and without it.
+    let scored = |model: &ModelFile| {
+        let methods = Methods {
+            fin_dwh: Some(model),
+            ..Methods::default()
+        };
+        let table = payload_table(&setup, &methods, &motions, &[1.1, 0.0]).unwrap();
+        (table[1].pos, table[3].pos)
     };
-    let table = payload_table(&setup, &adapted, &motions, &[1.1, 0.0]).unwrap();
-    assert_eq!(row.payload, table[1].pos);
-    assert_eq!(row.no_payload, table[3].pos);
+    let tuned = ModelFile::load(&dir.path().join("fin_dwh_adapt_1min.safetensors")).unwrap();
+    assert_eq!((row.payload, row.no_payload), scored(&tuned));
 
     // The payload head: the base's network, lead and blend with a head, scored the same way,
     // and better with the payload than the unadapted model.
@@ -137,14 +140,8 @@ fn a_minute_of_payload_logs_fine_tunes_fin_dwh_and_is_scored_like_the_payload_ta
     network.robot.payload_head = None;
     let saved = ModelFile::load(&dir.path().join("fin_dwh.safetensors")).unwrap();
     assert!(network == saved, "only the head is new");
-    let with_head = Methods {
-        fin_dwh: Some(&head),
-        ..Methods::default()
-    };
-    let table = payload_table(&setup, &with_head, &motions, &[1.1, 0.0]).unwrap();
     let stats = row.head.expect("the study fits a head");
-    assert_eq!(stats.payload, table[1].pos);
-    assert_eq!(stats.no_payload, table[3].pos);
+    assert_eq!((stats.payload, stats.no_payload), scored(&head));
     assert!(
         stats.payload.mean < a.unadapted_payload.mean,
         "{:?} !< {:?}",
@@ -160,14 +157,8 @@ fn a_minute_of_payload_logs_fine_tunes_fin_dwh_and_is_scored_like_the_payload_ta
     let weights = network.robot.payload_head.take().unwrap().weights;
     assert!(network == saved, "only the head is new");
     assert_ne!(weights, head.robot.payload_head.as_ref().unwrap().weights);
-    let with_refined = Methods {
-        fin_dwh: Some(&refined),
-        ..Methods::default()
-    };
-    let table = payload_table(&setup, &with_refined, &motions, &[1.1, 0.0]).unwrap();
     let stats = row.refined.expect("one round fits in a minute");
-    assert_eq!(stats.payload, table[1].pos);
-    assert_eq!(stats.no_payload, table[3].pos);
+    assert_eq!((stats.payload, stats.no_payload), scored(&refined));
     assert!(stats.payload.mean < a.unadapted_payload.mean, "{stats:?}");
 
     // The fine-tuned file: from the base, its FIN untouched, better on the payload logs than

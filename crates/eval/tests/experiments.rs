@@ -483,36 +483,31 @@ fn ilc_repetitions_shrink_the_error_far_below_the_baseline() {
     }
 }
 
+/// What the arm does when `command` for motion `m` is held 4 s past the end (noise seed 3):
+/// the last row is where the arm rests.
+fn at_rest(sim: &sim::Simulator, m: &traj::Sample, command: &traj::Trajectory) -> traj::Trajectory {
+    let rest = (4.0 / m.traj.dt) as usize;
+    let opts = sim::ExecuteOptions { full_rate: false };
+    let (held, sent) = (m.traj.held(rest), command.held(rest));
+    sim.run(sim::Mode::PositionWId, &held, &sent, m.speed, 3, opts)
+        .unwrap()
+        .recording
+        .achieved
+}
+
 /// With a payload Baxter's inner integral cannot hold, the baseline sags at the start and at
 /// the goal. The oracle learns both: its first command leans against the sag it sees at the
 /// start, its final command holds an offset, and the arm comes to rest much closer to the goal.
 #[test]
 fn ilc_learns_the_start_and_the_hold_under_a_payload() {
     use eval::experiments::ilc::{learn, IlcOptions};
-    use sim::{ExecuteOptions, Mode};
     let profile = Profile::baxter();
     let m = &eval::calibrate::eval_motions(&profile, 1, 1.0, SEED).unwrap()[0];
     let sim = sim::Simulator::new(&profile, 1.1).unwrap();
     let d = &m.traj;
-    // Each command held 4 s past the end: the last row is where the arm rests.
-    let rest = (4.0 / d.dt) as usize;
-    let run = |c: &traj::Trajectory| {
-        let opts = ExecuteOptions { full_rate: false };
-        sim.run(
-            Mode::PositionWId,
-            &d.held(rest),
-            &c.held(rest),
-            m.speed,
-            3,
-            opts,
-        )
-        .unwrap()
-        .recording
-        .achieved
-    };
-    let base = run(d);
+    let base = at_rest(&sim, m, d);
     let l = learn(&sim, d, m.speed, 7, &IlcOptions::default()).unwrap();
-    let ilc = run(&l.command);
+    let ilc = at_rest(&sim, m, &l.command);
     let (last, end_b, end_i) = (d.len() - 1, base.len() - 1, ilc.len() - 1);
     let mut sagging = 0;
     for j in 0..7 {
@@ -553,21 +548,15 @@ fn ilc_learns_the_start_and_the_hold_under_a_payload() {
 #[test]
 fn ilc_leaves_no_standing_offset_where_the_integral_holds() {
     use eval::experiments::ilc::{learn, IlcOptions};
-    use sim::{ExecuteOptions, Mode};
     let profile = Profile::sawyer();
     let sim = sim::Simulator::new(&profile, 0.0).unwrap();
     for m in &eval::calibrate::eval_motions(&profile, 2, 1.0, SEED).unwrap() {
         let d = &m.traj;
         let l = learn(&sim, d, m.speed, 7, &IlcOptions::default()).unwrap();
-        let rest = (4.0 / d.dt) as usize;
-        let opts = ExecuteOptions { full_rate: false };
-        let (held, sent) = (d.held(rest), l.command.held(rest));
-        let a = sim
-            .run(Mode::PositionWId, &held, &sent, m.speed, 3, opts)
-            .unwrap();
-        let last = held.len() - 1;
+        let a = at_rest(&sim, m, &l.command);
+        let last = a.len() - 1;
         for j in 0..d.dof() {
-            let off = (a.recording.achieved.pos[(last, j)] - d.pos[(d.len() - 1, j)]).abs();
+            let off = (a.pos[(last, j)] - d.pos[(d.len() - 1, j)]).abs();
             assert!(
                 off < profile.settle.pos_tol,
                 "joint {j}: {off} rad off the goal 4 s after the end"

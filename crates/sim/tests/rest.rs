@@ -27,7 +27,11 @@ fn rest(profile: &Profile, q: &[f64], seconds: f64) -> Trajectory {
         for (j, &v) in q.iter().enumerate() {
             tr.pos[(t, j)] = v - 0.3 * (1.0 + (w * s).cos());
             tr.vel[(t, j)] = 0.3 * w * (w * s).sin();
-            tr.acc[(t, j)] = 0.3 * w * w * (w * s).cos() * f64::from(u8::from(s < MOVE_S));
+            tr.acc[(t, j)] = if s < MOVE_S {
+                0.3 * w * w * (w * s).cos()
+            } else {
+                0.0
+            };
         }
     }
     tr

@@ -160,14 +160,14 @@ pub fn learn(
     let sg = SavGol::new(opts.filter_window.min(largest_odd).max(3), 2)?;
     let blend = sim.profile().goal_blend.samples(desired);
     let limits = sim.arm().limits();
-    // Each learning execution holds the goal and the final command `rest` samples past the
-    // end (module docs); its first T rows are those of a plain execution.
     if !(opts.rest_s.is_finite() && (0.0..=MAX_REST_S).contains(&opts.rest_s)) {
         return Err(EvalError::InvalidOption {
             what: "ILC rest before the hold update",
             value: format!("{} s (0 to {MAX_REST_S} s)", opts.rest_s),
         });
     }
+    // Each learning execution holds the goal and the final command `rest` samples past the
+    // end (module docs); its first T rows are those of a plain execution.
     let rest = if opts.hold_gain == 0.0 {
         0
     } else {
