@@ -99,6 +99,15 @@ const char *fs_model_joint_name(const struct FsModel *model, size_t joint);
 // `model` is NULL or a live model.
 double fs_model_dt(const struct FsModel *model);
 
+// Samples of the model's command tail, H (0 for NULL and for a model without one): for T
+// desired points `fs_feedforward` writes T + H commands, the desired trajectory held H points
+// at its goal, and a stepper with its end set sends as many (`GoalBlend::tail_s` in the
+// model file).
+//
+// # Safety
+// `model` is NULL or a live model.
+size_t fs_model_tail(const struct FsModel *model);
+
 // Writes the limits of joint `joint` recorded in the model file into `*out`.
 //
 // # Safety
@@ -108,8 +117,10 @@ int32_t fs_model_limit(const struct FsModel *model, size_t joint, struct FsJoint
 // Feed-forward commands for a desired trajectory of `samples` points, as `foresight
 // feedforward` computes them: `pos`, `vel`, `acc` are `samples` × N row-major (rad, rad/s,
 // rad/s²; sample t, joint j at `[t * N + j]`), sampled at the model's dt; `cmd_pos`,
-// `cmd_vel` and `cmd_acc` receive the commands in the same layout. Unless `raw`, the learned
-// correction is advanced by the model's lead (`lead_s`), the commands are smoothed
+// `cmd_vel` and `cmd_acc` receive the commands in the same layout, `samples` + H of them for
+// a model with a command tail of H samples (`fs_model_tail`; raw output has none). Unless
+// `raw`, the learned correction is advanced by the model's lead (`lead_s`), the commands are
+// smoothed
 // (Savitzky–Golay), blended onto the goal, given the acceleration that matches
 // the velocity command (θ̈d + d/dt(θ̇f − θ̇d), for the controller's inverse dynamics), given
 // the model's payload head's offsets when it has one, and clamped into the model's joint
@@ -119,7 +130,8 @@ int32_t fs_model_limit(const struct FsModel *model, size_t joint, struct FsJoint
 // lies outside the joint limits. Allocates: call it outside a real-time loop.
 //
 // # Safety
-// `model` is NULL or a live model; each buffer is NULL or holds `samples` × N values;
+// `model` is NULL or a live model; each input buffer is NULL or holds `samples` × N values,
+// each output buffer (`samples` + `fs_model_tail(model)`) × N (`samples` × N when `raw`);
 // `clamped` is NULL or writable.
 int32_t fs_feedforward(const struct FsModel *model,
                        size_t samples,

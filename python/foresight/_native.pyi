@@ -18,12 +18,14 @@ class Limit(TypedDict):
 
 class GoalBlend(TypedDict):
     """How feed-forward blends its commands onto the goal: over the last
-    ``decel_share`` × (final deceleration − ``decel_offset_s``) seconds, within [``min_s``, ``max_s``]."""
+    ``decel_share`` × (final deceleration − ``decel_offset_s``) seconds, within [``min_s``, ``max_s``],
+    ending ``tail_s`` after the desired end (the command tail)."""
 
     decel_share: float
     decel_offset_s: float  # s
     min_s: float  # s
     max_s: float  # s
+    tail_s: float  # s; feed-forward returns round(tail_s / dt) more commands than desired points
 
 class ClampReport(TypedDict):
     """What post-processing did to the commands."""
@@ -79,7 +81,8 @@ class Model:
         each of shape (T, N), sampled every ``dt`` seconds, columns in ``joints`` order.
 
         Returns the command positions (rad), velocities (rad/s) and accelerations (rad/s²),
-        each (T, N), and the clamp report. As ``foresight feedforward``: the first command is
+        each (T + H, N) for a command tail of H = round(``goal_blend["tail_s"]`` / ``dt``)
+        samples (0 unless the model has one; none with ``raw=True``), and the clamp report. As ``foresight feedforward``: the first command is
         the start point, the learned correction is advanced by ``lead_s``, the commands are
         smoothed (Savitzky–Golay, window 21, order 3: the
         paper's order-2 smoothing inside, cubic fits at the ends), blended onto the goal over
@@ -169,6 +172,10 @@ class Stream:
     @property
     def command_len(self) -> int:
         """Values in one command (3N)."""
+    @property
+    def tail(self) -> int:
+        """Samples H of the model's command tail: with the end set for T points, step until
+        T + H − 1 commands have followed the first (past the end, repeat the final point)."""
 
 def window(
     pos: npt.NDArray[np.float64],

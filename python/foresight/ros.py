@@ -21,6 +21,11 @@ one ``dt`` after it). The commands are then evaluated back at the caller's times
 the cubic through the commanded positions and velocities, velocities and accelerations
 linearly.
 
+A model with a command tail (``model.goal_blend["tail_s"]``, Sawyer's: 0.5 s) returns
+``round(tail_s / dt)`` points more than it is given: the goal held, one every ``dt`` after the
+last point, with the commands that take the learned correction away while the arm rests there
+(:meth:`Model.feedforward`). Joints the model does not know hold their last values there.
+
 The cubic can overshoot a bound between two commands that sit near it, so the model joints'
 positions, velocities and accelerations in the returned points are clamped into the model's joint limits last, by feed-forward's own
 rule (:meth:`Model.clamp`), and the values that pass changed are counted in the report as
@@ -162,6 +167,11 @@ def _clamp(model: Model, pos, vel, acc, cols, report: dict, raw: bool) -> None:
     report["final_clamped"] = fixed["total"]
 
 
+def _held(x: np.ndarray, extra: int) -> np.ndarray:
+    """``x`` with its last row repeated ``extra`` more times."""
+    return np.vstack([x, np.repeat(x[-1:], extra, axis=0)])
+
+
 def rewrite_trajectory(
     model: Model,
     points: Sequence[Any],
@@ -219,6 +229,13 @@ def rewrite_trajectory(
         raw=raw,
     )
     report["resampled"] = not on_grid
+    tail = len(cmd_pos) - len(grid)
+    if tail > 0:
+        # The model's command tail: its commands go on past the end, at the goal held.
+        extra = grid[-1] + dt * np.arange(1, tail + 1)
+        grid, times = np.concatenate([grid, extra]), np.concatenate([times, extra])
+        gp, gv, ga = (_held(x, tail) for x in (gp, gv, ga))
+        pos, vel, acc = (None if x is None else _held(x, tail) for x in (pos, vel, acc))
     if on_model_grid or on_grid:
         out_t, out_p, out_v, out_a = grid, gp.copy(), gv.copy(), ga.copy()
         out_p[:, cols], out_v[:, cols], out_a[:, cols] = cmd_pos, cmd_vel, cmd_acc

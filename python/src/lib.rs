@@ -172,9 +172,10 @@ impl Model {
     }
 
     /// How feed-forward blends the commands onto the goal (the model file's rule, `foresight
-    /// tune` may set it): `{"decel_share", "decel_offset_s" (s), "min_s" (s), "max_s" (s)}`;
-    /// the blend spans `decel_share` × (final deceleration − `decel_offset_s`), within
-    /// [`min_s`, `max_s`].
+    /// tune` may set it): `{"decel_share", "decel_offset_s" (s), "min_s" (s), "max_s" (s),
+    /// "tail_s" (s)}`; the blend spans `decel_share` × (final deceleration − `decel_offset_s`),
+    /// within [`min_s`, `max_s`], and ends `tail_s` after the desired end (the command tail:
+    /// `feedforward` returns round(`tail_s` / dt) more commands than desired points).
     #[getter]
     fn goal_blend<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let b = &self.file.robot.goal_blend;
@@ -183,6 +184,7 @@ impl Model {
         d.set_item("decel_offset_s", b.decel_offset_s)?;
         d.set_item("min_s", b.min_s)?;
         d.set_item("max_s", b.max_s)?;
+        d.set_item("tail_s", b.tail_s)?;
         Ok(d)
     }
 
@@ -386,6 +388,13 @@ impl Stream {
     #[getter]
     fn command_len(&self) -> usize {
         self.stepper.command_len()
+    }
+
+    /// Samples of the model's command tail, H: with the end set for T points, step until
+    /// T + H − 1 commands have followed the first (past the end, repeat the final point).
+    #[getter]
+    fn tail(&self) -> usize {
+        self.stepper.tail()
     }
 }
 

@@ -48,6 +48,17 @@ def model_path(models):
     return models[0]
 
 
+@pytest.fixture(scope="session")
+def sawyer_model_path(cli, tmp_path_factory):
+    """A FIN-DWH model of the simulated Sawyer (one minute of data), whose goal blend has
+    Sawyer's command tail of 0.5 s."""
+    d = tmp_path_factory.mktemp("sawyer")
+    data, model = d / "train.fsd", d / "fin_dwh.safetensors"
+    run(cli, "collect", "--profile", "sawyer", "--minutes", "1", "--seed", "3", "--out", data)
+    run(cli, "train", "--model", "fin-dwh", "--data", data, "--quick", "--quiet", "--out", model)
+    return model
+
+
 def desired(t_len=80, dt=0.05, amp=0.3):
     """A smooth motion of Baxter's left arm around a reachable pose (rad, rad/s, rad/s²)."""
     q0 = np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0])

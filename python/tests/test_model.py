@@ -269,12 +269,14 @@ def test_a_streams_sizes_follow_the_lead(model_path, led_model):
     assert (m0.lead_s, m1.lead_s) == (0.0, LEAD_S)
     # tune --set leaves the blend: the arm's rule (Baxter's, unless the default changes).
     gb = m1.goal_blend
-    assert gb == m0.goal_blend and set(gb) == {"decel_share", "decel_offset_s", "min_s", "max_s"}
+    keys = {"decel_share", "decel_offset_s", "min_s", "max_s", "tail_s"}
+    assert gb == m0.goal_blend and set(gb) == keys and gb["tail_s"] == 0.0
     assert 0 <= gb["min_s"] <= gb["max_s"] and gb["decel_share"] >= 0 and gb["decel_offset_s"] >= 0
     s0, s1 = m0.stream(), m1.stream()
     # k = 1; D = ceil(lead / dt) + 1: 1 without a lead, 3 with 1.25 samples.
     assert (s0.lookahead, s0.delay, s0.points, s0.window_len, s0.command_len) == (1, 1, 3, 63, 21)
     assert (s1.lookahead, s1.delay, s1.points, s1.window_len, s1.command_len) == (1, 3, 5, 105, 21)
+    assert (s0.tail, s1.tail) == (0, 0)
 
 
 @pytest.mark.parametrize("led", [True, False], ids=["lead 1.25 samples", "no lead"])

@@ -43,6 +43,28 @@ def test_points_on_the_models_grid_give_feedforward_exactly(model_path):
     assert [ros.seconds(p["time_from_start"]) for p in pts] == pytest.approx(times, abs=1e-9)
 
 
+def test_a_command_tail_adds_points_at_the_goal_past_the_end(sawyer_model_path):
+    m = foresight.Model(sawyer_model_path)
+    h = round(m.goal_blend["tail_s"] / m.dt)
+    assert h == 10 and m.stream().tail == h
+    pos, vel, acc = desired()
+    cp, cv, ca, _ = m.feedforward(pos, vel, acc)
+    assert cp.shape == (80 + h, 7)
+    times = np.arange(80) * m.dt
+    for grid in (times, times * 0.9):
+        pts, _ = ros.rewrite_trajectory(m, points_of(pos, vel, acc, grid), m.joints)
+        assert len(pts) == 80 + h
+        # The caller's times, then the model's grid on past the last of them.
+        got_t = np.array([ros.seconds(p["time_from_start"]) for p in pts])
+        assert got_t[:80] == pytest.approx(grid, abs=1e-9)
+        assert 0 < got_t[80] - grid[-1] <= 2 * m.dt
+        assert np.diff(got_t[80:]) == pytest.approx(m.dt, abs=1e-9)
+        # The last point is the goal.
+        assert pts[-1]["positions"] == pytest.approx(pos[-1], abs=1e-9)
+    pts, _ = ros.rewrite_trajectory(m, points_of(pos, vel, acc, times), m.joints)
+    assert np.array_equal([p["positions"] for p in pts], cp)
+
+
 def test_joints_are_matched_by_name_and_others_pass_through(model_path):
     m = foresight.Model(model_path)
     pos, vel, acc = desired()

@@ -4,7 +4,12 @@
 //! for t + 1, t = 0 … T − 2; the first command is the start point itself, θf(0) = θd(0) and
 //! θ̇f(0) = θ̇d(0) (the arm is there already; the smoothing below treats that sample like every
 //! other, so after it θf(0) is close to, not exactly, θd(0)). Sequence models run once from rest over the T − 1
-//! windows. Then, unless raw:
+//! windows. A model whose goal blend has a command tail (`tail_s` of [`GoalBlend`]: none on
+//! Baxter, 0.5 s on Sawyer) computes all of this for the desired trajectory held H = `tail_s`
+//! / dt samples at its final point ([`extended`]), and so returns T + H commands: the braking
+//! correction the model learned for the final approach is then taken away while the arm
+//! already rests at the goal, not at the desired end (why: [`GoalBlend`]'s module docs). Then,
+//! unless raw:
 //! 1. the correction (command minus desired) is advanced by the model file's lead, `lead_s`
 //!    ([`crate::advance_correction`]: the inverse models place it late; 0 leaves it as is);
 //! 2. each joint's *correction* — command minus desired, for positions and velocities — is
@@ -299,10 +304,20 @@ pub fn clamp(cmd: &mut Trajectory, limits: &[JointLimit]) -> Result<ClampReport,
     Ok(report)
 }
 
+/// `desired` with the model's command tail: held [`GoalBlend::tail_samples`] past its end
+/// (repeating its final point), the trajectory feed-forward computes commands for. Itself
+/// when the model has no tail.
+pub fn extended(net: &Net, desired: &Trajectory) -> Trajectory {
+    desired.held(net.goal_blend().tail_samples(net.dt()))
+}
+
 /// The network's commands for `desired` with steps 1–3 of the module docs (lead, filter, goal
-/// blend), and the filter window used (0: none): what the payload head's features read, in
-/// deployment and, on logs, when it is fitted. The acceleration column is still θ̈d.
+/// blend), for the [`extended`] trajectory (so with the model's command tail), and the filter
+/// window used (0: none): what the payload head's features read, in deployment and, on logs,
+/// when it is fitted. The acceleration column is still θ̈d.
 pub fn corrected(net: &Net, desired: &Trajectory) -> Result<(Trajectory, usize), DeployError> {
+    check_desired(net, desired)?;
+    let desired = &extended(net, desired);
     let mut cmd = commands_raw(net, &mut net.workspace(), desired)?;
     advance_correction(&mut cmd, desired, net.lead_s() / net.dt());
     let w = filter_window(cmd.len());
@@ -319,7 +334,8 @@ pub fn corrected(net: &Net, desired: &Trajectory) -> Result<(Trajectory, usize),
 /// Commands for `desired`: model, the correction lead, Savitzky–Golay smoothing of the
 /// correction, goal blend ([`corrected`]), the matching acceleration ([`match_acceleration`]),
 /// the payload head if the model has one ([`crate::payload`]), then the limit
-/// check ([`clamp`]). Wild
+/// check ([`clamp`]). T + H of them for T desired points and the model's command tail of H
+/// samples ([`GoalBlend::tail_samples`], 0 unless its rule has one). Wild
 /// inputs can overflow inside the filter (a sum of values near f64::MAX); such a command is an
 /// error, never an output.
 pub fn feedforward(
@@ -329,6 +345,7 @@ pub fn feedforward(
 ) -> Result<(Trajectory, ClampReport), DeployError> {
     check_limit_count(limits, desired.dof())?;
     let (mut cmd, w) = corrected(net, desired)?;
+    let desired = &extended(net, desired);
     match_acceleration(&mut cmd, desired);
     if let Some(head) = net.payload_head() {
         head.apply(&mut cmd, desired, net.goal_blend())?;

@@ -35,8 +35,8 @@ pub use accel::match_acceleration;
 pub use arch::{Arch, Init, Layout, Spec};
 pub use error::DeployError;
 pub use feedforward::{
-    blend_goal, check_limits, clamp, commands_raw, corrected, feedforward, feedforward_raw,
-    ClampReport, SAVGOL_ORDER, SAVGOL_WINDOW,
+    blend_goal, check_limits, clamp, commands_raw, corrected, extended, feedforward,
+    feedforward_raw, ClampReport, SAVGOL_ORDER, SAVGOL_WINDOW,
 };
 pub use lead::{advance_correction, check_lead, MAX_LEAD_S};
 pub use model_file::{ModelFile, RobotInfo, TrainInfo, MODEL_VERSION};

@@ -23,8 +23,10 @@
 //!    point it is given;
 //! 3. once told where the trajectory ends ([`Stepper::set_end`]: its length and the duration of
 //!    its final deceleration), the correction is blended onto the goal by the model file's
-//!    [`GoalBlend`] and the lead stops at the final point, exactly as in batch. Without it the
-//!    stream cannot know where to blend: after the last point, hold the desired goal.
+//!    [`GoalBlend`] and the lead stops at the final point, exactly as in batch (with a command
+//!    tail of H samples, [`Stepper::tail`], H points past the desired end, so the stream sends
+//!    T + H commands as batch does). Without it the stream cannot know where to blend: after
+//!    the last point, hold the desired goal.
 //!
 //! So with the end set, streamed commands are those of feed-forward without its filter, bit for
 //! bit (tested); the first command of a trajectory is the desired first point itself, which the
@@ -298,6 +300,12 @@ impl Stepper {
         self.delay
     }
 
+    /// Samples of the model's command tail, H ([`GoalBlend::tail_samples`]): a trajectory of T
+    /// points with its end set gets T + H commands.
+    pub fn tail(&self) -> usize {
+        self.net.goal_blend().tail_samples(self.net.dt())
+    }
+
     /// Values in one command (3N: positions, velocities, accelerations).
     pub fn command_len(&self) -> usize {
         3 * self.limits.len()
@@ -319,7 +327,9 @@ impl Stepper {
     /// its final deceleration lasts `decel_s` seconds (what [`GoalBlend::decel_s`] measures on
     /// a whole trajectory). The commands are then blended onto the goal over the last
     /// [`GoalBlend::samples_for`] points, by the model file's rule, and the lead stops at the
-    /// final point, as in batch. Call it before the blend would start: a stream that has
+    /// final point, as in batch. With a command tail of H samples ([`Stepper::tail`]) that end
+    /// is H points later: keep stepping (past the end, with the final point repeated) until
+    /// T + H − 1 commands have been sent after the first, as batch returns T + H. Call it before the blend would start: a stream that has
     /// already computed a command the end changes refuses it ([`StepFault::End`]), and so it
     /// does a `t_len` below 2 or a `decel_s` that is not finite and ≥ 0. Allocates nothing.
     pub fn set_end(&mut self, t_len: usize, decel_s: f64) -> Result<(), StepFault> {
@@ -333,10 +343,14 @@ impl Stepper {
                 why: "the final deceleration must last a finite, non-negative time",
             });
         }
-        let blend = self
-            .net
-            .goal_blend()
-            .samples_for(decel_s, self.net.dt(), t_len);
+        // With a command tail of H samples the stream runs on the trajectory held H points
+        // past its end, as batch does: T + H points, whose final deceleration (the hold keeps
+        // the final speed) lasts H samples longer.
+        let rule = self.net.goal_blend();
+        let tail = rule.tail_samples(self.net.dt());
+        let t_len = t_len + tail;
+        let decel_s = decel_s + tail as f64 * self.net.dt();
+        let blend = rule.samples_for(decel_s, self.net.dt(), t_len);
         // Commands computed so far are for the points up to tick + 1 (none before a step).
         if self.tick > 0 {
             let last = self.tick + 1;

@@ -125,6 +125,21 @@ fn the_model_files_rule_ends_its_commands_and_bad_rules_are_refused() {
     let text = |m: &ModelFile| String::from_utf8_lossy(&m.to_bytes().unwrap()).to_string();
     assert!(text(&short).contains("goal_blend"));
     assert!(!text(&m).contains("goal_blend"));
+    // A command tail travels too, and a rule without one is written without it.
+    assert!(!text(&short).contains("tail_s"));
+    let mut tailed = short.clone();
+    tailed.robot.goal_blend = tailed.robot.goal_blend.with_tail(0.5);
+    assert!(text(&tailed).contains("tail_s"));
+    tailed.save(&path).unwrap();
+    assert_eq!(ModelFile::load(&path).unwrap(), tailed);
+    for tail in [-0.05, 10.5, f64::NAN] {
+        let mut bad = m.clone();
+        bad.robot.goal_blend.tail_s = tail;
+        match bad.check() {
+            Err(DeployError::Param { what, .. }) => assert!(what.contains("tail_s"), "{what}"),
+            other => panic!("tail {tail}: {other:?}"),
+        }
+    }
     let rules = [
         (f64::NAN, 0.0, 0.25, 1.0, "decel_share"),
         (0.5, 0.0, 1.0, 0.25, "min_s"),
@@ -139,6 +154,7 @@ fn the_model_files_rule_ends_its_commands_and_bad_rules_are_refused() {
             decel_offset_s: offset,
             min_s: lo,
             max_s: hi,
+            tail_s: 0.0,
         };
         match bad.check() {
             Err(DeployError::Param { name, what }) => {

@@ -167,6 +167,47 @@ fn with_the_end_set_streamed_commands_are_the_unfiltered_batch_commands() {
     }
 }
 
+/// A command tail of H samples: batch returns T + H commands, those of the same model without
+/// a tail for the desired trajectory held H points past its end, the last one the goal; a
+/// stream with its end set for the T desired points sends the same T + H commands, bit for bit
+/// (unfiltered, as always).
+#[test]
+fn a_command_tail_extends_batch_and_stream_alike() {
+    let d = desired(60, 0.5);
+    let h = 5;
+    let plain = with_lead(testing::model(Arch::FinDwh, 7, 3), 0.05);
+    let mut m = plain.clone();
+    m.robot.goal_blend.tail_s = h as f64 * d.dt;
+    let (net, net0) = (Net::new(&m).unwrap(), Net::new(&plain).unwrap());
+    let held = d.held(h);
+    let limits = &m.robot.limits;
+    let (c, _) = feedforward(&net, &d, limits).unwrap();
+    assert_eq!(c.len(), d.len() + h);
+    assert_eq!(c, feedforward(&net0, &held, limits).unwrap().0);
+    let end = c.len() - 1;
+    assert_eq!(
+        c.pos.row(end),
+        d.pos.row(d.len() - 1),
+        "it ends on the goal"
+    );
+    let untailed = feedforward(&net0, &d, limits).unwrap().0;
+    assert_ne!(
+        c.pos.rows(0, d.len()),
+        untailed.pos,
+        "the blend moves with the tail"
+    );
+    let mut want = unfiltered(&net0, &held, true);
+    clamp(&mut want, limits).unwrap();
+    let mut s = Stepper::from_model(&m).unwrap();
+    assert_eq!(s.tail(), h);
+    s.set_end(d.len(), GoalBlend::decel_s(&d)).unwrap();
+    for (t, w) in windows(&s, &d, d.len() + h - 1).iter().enumerate() {
+        let mut cmd = [0.0; 21];
+        s.step(w, &mut cmd).unwrap();
+        assert_row(&cmd, &want, t + 1, "tail");
+    }
+}
+
 /// Without the end, the stream cannot blend, and its lead reads the model's commands for the
 /// repeated final point: until both matter, its commands are the batch ones without filter
 /// and blend.

@@ -33,8 +33,8 @@ pub struct Simulated {
 }
 
 /// Executes `desired` on `profile`'s arm with `payload_kg` at the gripper, sending `commands`
-/// (learned feed-forward, the same length as `desired`) or else `desired` itself, through the
-/// baseline controller (`position_w_id`), and scores it.
+/// (learned feed-forward: as long as `desired`, or longer by a command tail) or else `desired`
+/// itself, through the baseline controller (`position_w_id`), and scores it.
 pub fn simulate(
     profile: &Profile,
     desired: &Trajectory,

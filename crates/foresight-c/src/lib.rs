@@ -8,7 +8,8 @@
 //! - Batch feed-forward: [`fs_feedforward`] turns a desired trajectory (T × N row-major
 //!   buffers of positions (rad), velocities (rad/s) and accelerations (rad/s²), sampled at the
 //!   model's dt) into command positions and velocities, with the same filter, goal blend and
-//!   joint limits as the `foresight feedforward` command, or raw.
+//!   joint limits as the `foresight feedforward` command, or raw; T + [`fs_model_tail`] of
+//!   them for a model with a command tail.
 //! - Streaming: [`fs_stepper_new`] gives a stepper owning a copy of the network;
 //!   [`fs_stepper_step`] (a window of [`fs_stepper_points`] desired points, 3N values each) or
 //!   [`fs_stepper_step_points`] (the same points as row-major arrays) writes the clamped
@@ -312,6 +313,19 @@ pub unsafe extern "C" fn fs_model_dt(model: *const FsModel) -> f64 {
     unsafe { model.as_ref() }.map_or(f64::NAN, |m| m.file.dt)
 }
 
+/// Samples of the model's command tail, H (0 for NULL and for a model without one): for T
+/// desired points `fs_feedforward` writes T + H commands, the desired trajectory held H points
+/// at its goal, and a stepper with its end set sends as many (`GoalBlend::tail_s` in the
+/// model file).
+///
+/// # Safety
+/// `model` is NULL or a live model.
+#[no_mangle]
+pub unsafe extern "C" fn fs_model_tail(model: *const FsModel) -> usize {
+    // SAFETY: the contract.
+    unsafe { model.as_ref() }.map_or(0, |m| m.net.goal_blend().tail_samples(m.file.dt))
+}
+
 /// Writes the limits of joint `joint` recorded in the model file into `*out`.
 ///
 /// # Safety
@@ -346,8 +360,10 @@ pub unsafe extern "C" fn fs_model_limit(
 /// Feed-forward commands for a desired trajectory of `samples` points, as `foresight
 /// feedforward` computes them: `pos`, `vel`, `acc` are `samples` × N row-major (rad, rad/s,
 /// rad/s²; sample t, joint j at `[t * N + j]`), sampled at the model's dt; `cmd_pos`,
-/// `cmd_vel` and `cmd_acc` receive the commands in the same layout. Unless `raw`, the learned
-/// correction is advanced by the model's lead (`lead_s`), the commands are smoothed
+/// `cmd_vel` and `cmd_acc` receive the commands in the same layout, `samples` + H of them for
+/// a model with a command tail of H samples (`fs_model_tail`; raw output has none). Unless
+/// `raw`, the learned correction is advanced by the model's lead (`lead_s`), the commands are
+/// smoothed
 /// (Savitzky–Golay), blended onto the goal, given the acceleration that matches
 /// the velocity command (θ̈d + d/dt(θ̇f − θ̇d), for the controller's inverse dynamics), given
 /// the model's payload head's offsets when it has one, and clamped into the model's joint
@@ -357,7 +373,8 @@ pub unsafe extern "C" fn fs_model_limit(
 /// lies outside the joint limits. Allocates: call it outside a real-time loop.
 ///
 /// # Safety
-/// `model` is NULL or a live model; each buffer is NULL or holds `samples` × N values;
+/// `model` is NULL or a live model; each input buffer is NULL or holds `samples` × N values,
+/// each output buffer (`samples` + `fs_model_tail(model)`) × N (`samples` × N when `raw`);
 /// `clamped` is NULL or writable.
 #[no_mangle]
 #[allow(clippy::too_many_arguments)]
@@ -388,12 +405,26 @@ pub unsafe extern "C" fn fs_feedforward(
                 slice(acc, len, "acc")?,
             )
         };
-        // SAFETY: the contract.
+        let tail = if raw {
+            0
+        } else {
+            m.net.goal_blend().tail_samples(m.file.dt)
+        };
+        let out = samples
+            .checked_add(tail)
+            .and_then(|t| t.checked_mul(n))
+            .ok_or_else(|| {
+                Failure::Error(
+                    FS_ERR_SIZE,
+                    format!("{samples} + {tail} samples of {n} joints"),
+                )
+            })?;
+        // SAFETY: the contract: (`samples` + tail) × N values each.
         let (cp, cv, ca) = unsafe {
             (
-                slice_mut(cmd_pos, len, "cmd_pos")?,
-                slice_mut(cmd_vel, len, "cmd_vel")?,
-                slice_mut(cmd_acc, len, "cmd_acc")?,
+                slice_mut(cmd_pos, out, "cmd_pos")?,
+                slice_mut(cmd_vel, out, "cmd_vel")?,
+                slice_mut(cmd_acc, out, "cmd_acc")?,
             )
         };
         let matrix = |x: &[f64]| DMatrix::from_row_slice(samples, n, x);

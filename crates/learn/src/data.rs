@@ -15,8 +15,9 @@
 //!
 //! **The settle tail.** After the desired end the inner controller holds the last command
 //! while the arm settles; the recording goes on until it has. With `tail` > 0 the first `tail`
-//! of those rows (as many as were recorded) join the trajectory, the command held at its last
-//! point with zero velocity and acceleration, so the models also learn the terminal approach:
+//! of those rows (as many as were recorded) join the trajectory, with the command as it was
+//! sent there (a command tail, `record::GoalBlend::tail_s`) and, past its last point, held
+//! there with zero velocity and acceleration, so the models also learn the terminal approach:
 //! what the arm does, and what must be sent, once the motion has ended. With `tail` = 0 (the
 //! paper) only the first T achieved rows are used.
 //!
@@ -87,7 +88,7 @@ pub fn pairs(
         }
     }
     let rows = t_len + tail.min(rec.achieved.len() - t_len);
-    let command = held(&rec.command, t_len, rows);
+    let command = held(&rec.command, rows);
     let (src, dst) = match dir {
         Direction::Forward => (&command, &rec.achieved),
         Direction::Inverse => (&rec.achieved, &command),
@@ -106,15 +107,17 @@ pub fn pairs(
     Ok(Pairs { x, y, len })
 }
 
-/// The first `t_len` rows of `command`, then its last point held (zero velocity and
-/// acceleration) up to `rows` rows, as the trajectory server holds it after the end.
-fn held(command: &traj::Trajectory, t_len: usize, rows: usize) -> traj::Trajectory {
+/// The first `rows` rows of `command` (the desired points, and a command tail's where it has
+/// one), its last point held past its end (zero velocity and acceleration), as the trajectory
+/// server holds it.
+fn held(command: &traj::Trajectory, rows: usize) -> traj::Trajectory {
+    let c_len = command.len();
     let mut out = traj::Trajectory::zeros(command.dt, command.joints.clone(), rows);
     for r in 0..rows {
-        let s = r.min(t_len - 1);
+        let s = r.min(c_len - 1);
         for j in 0..command.dof() {
             out.pos[(r, j)] = command.pos[(s, j)];
-            if r < t_len {
+            if r < c_len {
                 out.vel[(r, j)] = command.vel[(r, j)];
                 out.acc[(r, j)] = command.acc[(r, j)];
             }

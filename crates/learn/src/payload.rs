@@ -95,7 +95,12 @@ pub fn fit_payload_head(
             *m = m.rows(0, rec.desired.len()).into_owned();
         }
         let (corrected, _) = deploy::corrected(&net, &achieved)?;
-        let phi = built.features(&achieved, &corrected)?;
+        let phi = features(
+            &built,
+            &deploy::extended(&net, &achieved),
+            &corrected,
+            rec.desired.len(),
+        )?;
         sums.add_record(i, &phi, "residual", |t, j| {
             (rec.command.pos[(t, j)] - corrected.pos[(t, j)], t)
         })?;
@@ -112,6 +117,20 @@ pub fn fit_payload_head(
         points,
         rms: [(rss / count).sqrt(), (rss_after / count).sqrt()],
     })
+}
+
+/// The head's features of the first `t_len` points: those of the desired points, where a
+/// model with a command tail computes them for the `extended` trajectory (its `corrected`
+/// commands run on past the end).
+fn features(
+    built: &deploy::payload::HeadArm,
+    extended: &traj::Trajectory,
+    corrected: &traj::Trajectory,
+    t_len: usize,
+) -> Result<Vec<f64>, LearnError> {
+    let mut phi = built.features(extended, corrected)?;
+    phi.truncate(t_len * extended.dof() * FEATURES);
+    Ok(phi)
 }
 
 /// A record whose achieved motion or commands are shorter than its desired motion.
@@ -291,7 +310,7 @@ pub fn refine_payload_head(
             }
         }
         let (corrected, _) = deploy::corrected(&net, d)?;
-        let phi = built.features(d, &corrected)?;
+        let phi = features(built, &deploy::extended(&net, d), &corrected, d.len())?;
         let last = d.len() - 1;
         sums.add_record(i, &phi, "tracking error", |t, j| {
             let r = (t + step.lead).min(last);

@@ -12,7 +12,7 @@ impl Dataset {
     /// recording: index, payload_kg, speed, extra_s, sample counts) and `samples.csv` (one row
     /// per achieved sample: record, sample, time (s), then for every joint the desired, command
     /// and achieved position, velocity and acceleration; desired and command cells are empty
-    /// past the desired end).
+    /// past their ends: the desired end, and the command's, later by a command tail).
     pub fn export_csv(&self, dir: &Path) -> Result<(), RecordError> {
         self.validate()?;
         let meta = serde_json::to_string_pretty(&self.meta).expect("plain data serialises");
@@ -37,7 +37,7 @@ impl Dataset {
 /// Writes `records` as the sample table of [`Dataset::export_csv`]: a header `record,sample,
 /// time` then `{desired,command,achieved}_{pos,vel,acc}_{joint}` for every joint, and one row
 /// per achieved sample (time in s from the recording's start; desired and command cells are
-/// empty past the desired end). `foresight simulate` writes its output in this layout too.
+/// empty past their ends: the desired end, and the command's, later by a command tail). `foresight simulate` writes its output in this layout too.
 pub fn write_samples(
     w: &mut dyn Write,
     joints: &[String],

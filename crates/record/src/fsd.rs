@@ -15,8 +15,8 @@
 //! | `payload_kg`, `speed`, `extra_s` | F64 | (R) | per-recording scalars |
 //!
 //! Rules, checked on writing and on loading ([`Dataset::validate`]): every trajectory has the
-//! dataset's `dt` and joint names and passes [`Trajectory::validate`]; T_c = T_d ≥ 2 and
-//! T_a ≥ T_d; joint names are distinct; one limit per joint; every value is finite. Version 2
+//! dataset's `dt` and joint names and passes [`Trajectory::validate`]; T_d ≥ 2, T_c ≥ T_d
+//! (longer by a command tail, `record::GoalBlend::tail_s`) and T_a ≥ T_c; joint names are distinct; one limit per joint; every value is finite. Version 2
 //! added `meta.limits`; version 1 files are refused with their version named.
 
 use crate::error::RecordError;
@@ -127,13 +127,13 @@ impl Dataset {
                     .map_err(|e| content(i, p.to_string(), e.to_string()))?;
             }
             let (d, c, a) = (r.desired.len(), r.command.len(), r.achieved.len());
-            if d < 2 || c != d || a < d {
+            if d < 2 || c < d || a < c {
                 return Err(content(
                     i,
                     "len".into(),
                     format!(
                         "desired {d}, command {c}, achieved {a} samples; \
-                         need command = desired ≥ 2 and achieved ≥ desired"
+                         need desired ≥ 2, command ≥ desired and achieved ≥ command"
                     ),
                 ));
             }

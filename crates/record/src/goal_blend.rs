@@ -23,6 +23,18 @@
 //! 0.070 s at k = 1, the tracking the same; BENCHMARKS.md). On Sawyer, whose plant lags more, a
 //! fixed 0.25 s is better.
 //!
+//! **The command tail** (`tail_s`). A learned correction that is still braking at the desired
+//! end must be gone by the final command, and on Sawyer dropping it there lets a joint
+//! overshoot the goal by one or two arrival bands, which its integral takes about a second to
+//! bring back, while the baseline arrives from behind without overshoot. With a tail,
+//! feed-forward runs on the desired trajectory held `tail_s` at its final point and sends all
+//! those commands: the blend ends `tail_s` later, once the arm is already at the goal. The
+//! commands are then longer than the desired trajectory, and the extra time to settle is still
+//! counted from the desired end. Measured on Sawyer (a FIN-DWH model, 30 motions of each kind,
+//! BENCHMARKS.md, session 23), 0.5 s settled no later than the baseline on 30, 29 and 30 of
+//! the functional, hold and line motions, against 26, 24 and 25 without it. On Baxter the same
+//! tail settled later (functional 30 → 26), so its rule has none.
+//!
 //! The arm's rule is where a model starts: each model file carries its own copy, and tuning
 //! on the plant (`eval::tune_and_save`, run by `foresight tune` and `reproduce`) keeps another
 //! rule for a model that settles sooner with it; the models that see five future points
@@ -61,6 +73,13 @@ pub struct GoalBlend {
     pub min_s: f64,
     /// Longest blend (s).
     pub max_s: f64,
+    /// Command tail (s): feed-forward computes its commands for the desired trajectory held
+    /// this long at its final point, and sends them all, so the learned correction is taken
+    /// away while the arm already rests at the goal rather than at the desired end, where it
+    /// is still braking. 0 (the default, and left out of files then): the commands end with
+    /// the desired trajectory. See the module docs.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub tail_s: f64,
 }
 
 impl Default for GoalBlend {
@@ -70,22 +89,28 @@ impl Default for GoalBlend {
             decel_offset_s: 0.3,
             min_s: 0.1,
             max_s: 1.5,
+            tail_s: 0.0,
         }
     }
 }
 
 impl std::fmt::Display for GoalBlend {
     /// `0.6 × (D − 0.3 s), 0.1–1.5 s`, or `0.25 s` for a fixed length (D: the final
-    /// deceleration).
+    /// deceleration), then `, tail 0.5 s` when there is a tail.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if self.decel_share == 0.0 || self.min_s == self.max_s {
-            return write!(f, "{} s", self.min_s);
+            write!(f, "{} s", self.min_s)?;
+        } else {
+            write!(
+                f,
+                "{} × (D − {} s), {}–{} s",
+                self.decel_share, self.decel_offset_s, self.min_s, self.max_s
+            )?;
         }
-        write!(
-            f,
-            "{} × (D − {} s), {}–{} s",
-            self.decel_share, self.decel_offset_s, self.min_s, self.max_s
-        )
+        if self.tail_s > 0.0 {
+            write!(f, ", tail {} s", self.tail_s)?;
+        }
+        Ok(())
     }
 }
 
@@ -101,7 +126,18 @@ impl GoalBlend {
             decel_offset_s: 0.0,
             min_s: s,
             max_s: s,
+            tail_s: 0.0,
         }
+    }
+
+    /// The same rule with a command tail of `tail_s` seconds.
+    pub fn with_tail(self, tail_s: f64) -> Self {
+        Self { tail_s, ..self }
+    }
+
+    /// Samples of the command tail at `dt` (s): `tail_s / dt`, rounded.
+    pub fn tail_samples(&self, dt: f64) -> usize {
+        (self.tail_s / dt).round() as usize
     }
 
     /// True for the default rule. Files leave it out then, so a file without a goal blend
@@ -113,9 +149,9 @@ impl GoalBlend {
         *self == GoalBlend::default()
     }
 
-    /// Checks the values: a finite share in [0, 10], an offset in [0, 60] s and
-    /// 0 ≤ min_s ≤ max_s ≤ 60 s. The one check of the rule, for profiles, datasets and model
-    /// files alike.
+    /// Checks the values: a finite share in [0, 10], an offset in [0, 60] s,
+    /// 0 ≤ min_s ≤ max_s ≤ 60 s and a tail in [0, 10] s. The one check of the rule, for
+    /// profiles, datasets and model files alike.
     pub fn check(&self) -> Result<(), BadGoalBlend> {
         let bad = |field, value, reason| {
             Err(BadGoalBlend {
@@ -139,6 +175,12 @@ impl GoalBlend {
             ),
             ("goal_blend.min_s", self.min_s, 60.0, "must be in [0, 60] s"),
             ("goal_blend.max_s", self.max_s, 60.0, "must be in [0, 60] s"),
+            (
+                "goal_blend.tail_s",
+                self.tail_s,
+                10.0,
+                "must be in [0, 10] s",
+            ),
         ] {
             if !(value.is_finite() && (0.0..=hi).contains(&value)) {
                 return bad(field, value, reason);

@@ -163,10 +163,31 @@ fn documented_rules_are_checked_on_load() {
     short.records[0].achieved.vel = short.records[0].achieved.vel.rows(0, 5).into_owned();
     short.records[0].achieved.acc = short.records[0].achieved.acc.rows(0, 5).into_owned();
     let err = short.to_bytes().unwrap_err();
-    assert!(err.to_string().contains("achieved ≥ desired"), "{err}");
-    let mut c = d.clone();
-    c.records[2].command = c.records[1].command.clone();
-    assert!(c.validate().is_err(), "T_c != T_d accepted");
+    assert!(err.to_string().contains("achieved ≥ command"), "{err}");
+    // T_c < T_d is refused; a command tail (T_d < T_c ≤ T_a) is not, one past T_a is.
+    let rows = |t: &Trajectory, n: usize| {
+        let mut out = t.held(n.saturating_sub(t.len()));
+        out.pos = out.pos.rows(0, n).into_owned();
+        out.vel = out.vel.rows(0, n).into_owned();
+        out.acc = out.acc.rows(0, n).into_owned();
+        out
+    };
+    let r = &d.records[2];
+    let (t_d, t_a) = (r.desired.len(), r.achieved.len());
+    assert!(
+        t_a > t_d,
+        "the fixture's recording runs past its desired end"
+    );
+    for (t_c, ok) in [
+        (t_d - 1, false),
+        (t_d + 1, true),
+        (t_a, true),
+        (t_a + 1, false),
+    ] {
+        let mut c = d.clone();
+        c.records[2].command = rows(&r.command, t_c);
+        assert_eq!(c.validate().is_ok(), ok, "T_c {t_c} (T_d {t_d}, T_a {t_a})");
+    }
     // A goal blend out of range is named by its field.
     let mut g = d.clone();
     g.meta.goal_blend.min_s = 2.0;

@@ -9,7 +9,9 @@
 //! Before t = 0 the arm rests in the equilibrium of the controller holding the first command
 //! point. After the last point the server holds it; the run goes on until the settle tracker
 //! ([`crate::settle`]) is satisfied or its timeout passes, so the achieved trajectory is usually
-//! longer than the desired one.
+//! longer than the desired one. The command may be longer than the desired trajectory (a
+//! command tail, `record::GoalBlend::tail_s`): the settle is still counted from the desired
+//! end, and the run records at least until the last command point.
 
 use crate::controller::{internal_model, Controller, Mode};
 use crate::error::SimError;
@@ -110,9 +112,9 @@ impl Simulator {
                 });
             }
         }
-        if command.len() != desired.len() {
+        if command.len() < desired.len() {
             return Err(SimError::Dimension {
-                what: "command samples (must equal desired samples)",
+                what: "command samples (at least the desired samples)",
                 expected: desired.len(),
                 got: command.len(),
             });
@@ -189,11 +191,12 @@ impl Simulator {
         sensor.reset(&plant.state.q);
         ctrl.set_command(&cp, &cv, &ca)?;
 
-        let t_len = desired.len();
+        let (t_len, c_len) = (desired.len(), command.len());
         let target: Vec<f64> = desired.pos.row(t_len - 1).iter().copied().collect();
         let mut settle = Settle::new(&p.settle, desired.dt);
-        let max_rows =
-            t_len + ((p.settle.timeout_s + p.settle.dwell_s) / desired.dt).ceil() as usize + 1;
+        let max_rows = c_len.max(
+            t_len + ((p.settle.timeout_s + p.settle.dwell_s) / desired.dt).ceil() as usize + 1,
+        );
         let mut pos_rows = Vec::with_capacity(max_rows * n);
         let mut vel_rows = Vec::with_capacity(max_rows * n);
         let mut true_rows = Vec::with_capacity(max_rows * n);
@@ -204,7 +207,7 @@ impl Simulator {
             full_vel.reserve(max_rows * per_record * n);
         }
         let mut tau = vec![0.0; n];
-        let mut extra_s = p.settle.timeout_s;
+        let mut extra_s = None;
         for k in 0usize.. {
             if k > 0 {
                 sensor.read(&plant.state.q);
@@ -217,14 +220,15 @@ impl Simulator {
                 pos_rows.extend_from_slice(&sensor.pos);
                 vel_rows.extend_from_slice(&sensor.vel);
                 true_rows.extend_from_slice(&plant.state.v);
-                if k / per_record + 1 >= t_len {
+                let rows = k / per_record + 1;
+                if rows >= t_len && extra_s.is_none() {
                     match settle.push(&sensor.pos, &target) {
                         Verdict::Pending => {}
-                        Verdict::Settled(s) | Verdict::TimedOut(s) => {
-                            extra_s = s;
-                            break;
-                        }
+                        Verdict::Settled(s) | Verdict::TimedOut(s) => extra_s = Some(s),
                     }
+                }
+                if extra_s.is_some() && rows >= c_len {
+                    break;
                 }
             }
             if k >= latency && (k - latency).is_multiple_of(per_server) {
@@ -250,7 +254,7 @@ impl Simulator {
                 achieved,
                 payload_kg: self.payload_kg,
                 speed,
-                extra_s,
+                extra_s: extra_s.unwrap_or(p.settle.timeout_s),
             },
             full_rate,
             true_vel: DMatrix::from_row_slice(true_rows.len() / n, n, &true_rows),

@@ -105,6 +105,7 @@ fn rejects_wrong_joint_count_nan_empty_and_bad_period() {
         Err(SimError::JointName { index: 4, .. })
     ));
 
+    // A command shorter than the desired trajectory is refused (a longer one is a tail).
     let short = Trajectory {
         pos: tr.pos.rows(0, 10).into_owned(),
         vel: tr.vel.rows(0, 10).into_owned(),
@@ -184,6 +185,47 @@ fn recording_is_consistent_with_the_shared_definitions() {
     let count = std::f64::consts::TAU / 16384.0;
     let x = r.achieved.pos[(20, 1)] / count;
     assert!((x - x.round()).abs() < 1e-6);
+}
+
+/// A command tail: the command runs on past the desired end. The run records until its last
+/// point even when the arm has long settled, and the extra time stays counted from the
+/// desired end (what `sim::settle::extra_time` says of the recording).
+#[test]
+fn a_command_longer_than_the_desired_runs_to_its_end_and_settles_from_the_desired_end() {
+    let p = Profile::baxter();
+    let tr = one();
+    let sim = Simulator::new(&p, 0.0).unwrap();
+    let go = |cmd: &Trajectory| {
+        sim.run(
+            Mode::PositionWId,
+            &tr,
+            cmd,
+            1.0,
+            5,
+            ExecuteOptions::default(),
+        )
+        .unwrap()
+        .recording
+    };
+    let plain = go(&tr);
+    // Far past the plain run's verdict: 6 s of the goal held.
+    let long = tr.held(120);
+    let tailed = go(&long);
+    assert!(
+        plain.achieved.len() < long.len(),
+        "the plain run stops sooner"
+    );
+    assert!(tailed.achieved.len() >= long.len());
+    assert_eq!(tailed.command, long);
+    let again = sim::settle::extra_time(&p.settle, &tr, &tailed.achieved).unwrap();
+    assert_eq!(again, tailed.extra_s);
+    // Holding the goal is what the server does after the end anyway: the same verdict.
+    assert!(
+        (tailed.extra_s - plain.extra_s).abs() <= tr.dt + 1e-12,
+        "{} vs {}",
+        tailed.extra_s,
+        plain.extra_s
+    );
 }
 
 #[test]

@@ -49,7 +49,10 @@ fn default_mix_is_the_functional_dataset_and_mixes_are_thread_independent() {
 #[test]
 fn a_dataset_carries_its_profiles_goal_blend() {
     let sawyer = Profile::sawyer();
-    assert_eq!(sawyer.goal_blend, record::GoalBlend::fixed(0.25));
+    assert_eq!(
+        sawyer.goal_blend,
+        record::GoalBlend::fixed(0.25).with_tail(0.5)
+    );
     let data = sim::dataset(&sawyer, 0.1, 3, Mode::PositionWId, 0.0, |_, _| {}).unwrap();
     assert_eq!(data.meta.goal_blend, sawyer.goal_blend);
     let baxter = Profile::baxter();
@@ -59,7 +62,7 @@ fn a_dataset_carries_its_profiles_goal_blend() {
     let text = |d: &record::Dataset| String::from_utf8_lossy(&d.to_bytes().unwrap()).to_string();
     let plain = sim::dataset(&baxter, 0.1, 3, Mode::PositionWId, 0.0, |_, _| {}).unwrap();
     assert!(!text(&plain).contains("goal_blend"));
-    assert!(text(&data).contains("goal_blend"));
+    assert!(text(&data).contains("goal_blend") && text(&data).contains("tail_s"));
     // A profile whose blend is out of range is refused, naming the field.
     let text = format!(
         "{}\n[goal_blend]\ndecel_share = 0.5\nmin_s = 2.0\nmax_s = 1.0\n",

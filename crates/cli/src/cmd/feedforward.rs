@@ -132,6 +132,13 @@ pub fn run(args: &Args) -> Result<(), FeedforwardCmdError> {
                 eprintln!("  {name}: {p} positions, {v} velocities, {a} accelerations clamped");
             }
         }
+        let tail = cmd.len() - desired.traj.len();
+        if tail > 0 {
+            eprintln!(
+                "feedforward: the model's command tail: {tail} commands past the desired end, \
+                 taking the learned correction away at the goal"
+            );
+        }
         if report.fraction(cmd.len()) > args.max_clamp && !args.allow_clamp {
             return Err(FeedforwardCmdError::Clamped {
                 clamped: report.total(),

@@ -89,6 +89,7 @@ impl Default for BlendPlan {
                 decel_offset_s,
                 min_s: 0.1,
                 max_s: 1.5,
+                tail_s: 0.0,
             })
         });
         let short = [0.05, 0.1].map(GoalBlend::fixed);
@@ -208,6 +209,8 @@ pub fn tune_lead(
 
 /// Runs `model`'s own goal blend, then every other candidate of `plan`, on `motions` on the
 /// plant `sim`: the rule kept (the module's rule) and each rule's means, the own rule first.
+/// Each candidate takes the own rule's command tail (`GoalBlend::tail_s`): the tail is the
+/// arm's, only the blend's length is tuned.
 pub fn tune_blend(
     setup: &Setup,
     sim: &Simulator,
@@ -218,7 +221,10 @@ pub fn tune_blend(
 ) -> Result<(GoalBlend, Vec<BlendPoint>), EvalError> {
     check_plan("goal-blend tuning", motions.len(), plan.candidates.len())?;
     let own = &model.robot.goal_blend;
-    let rules = std::iter::once(own).chain(plan.candidates.iter().filter(|c| *c != own));
+    let tailed: Vec<GoalBlend> = (plan.candidates.iter())
+        .map(|c| c.clone().with_tail(own.tail_s))
+        .collect();
+    let rules = std::iter::once(own).chain(tailed.iter().filter(|c| *c != own));
     let (mut curve, mut all) = (Vec::new(), Vec::new());
     for (i, rule) in rules.enumerate() {
         rule.check().map_err(|e| EvalError::InvalidOption {
