@@ -202,7 +202,9 @@ int32_t fs_stepper_step_points(struct FsStepper *stepper,
 // Tells the stepper where its trajectory ends: `t_len` points (at least 2), whose final
 // deceleration lasts `decel_s` seconds (from the last point where the joint speed stops
 // falling towards the end). The commands are then blended onto the goal by the model file's
-// rule, as `fs_feedforward` does. Call it after `fs_stepper_reset` and before the blend would
+// rule, as `fs_feedforward` does; with a command tail (`fs_model_tail`: H) that is H points
+// past the end, so keep stepping, the final point repeated, until T + H − 1 commands have
+// followed the first. Call it after `fs_stepper_reset` and before the blend would
 // start; a late call, a `t_len` below 2 or a `decel_s` that is not finite and ≥ 0 is
 // `FS_ERR_INVALID` and leaves the stepper as it was. Real-time safe.
 //

@@ -329,9 +329,10 @@ impl Stepper {
     /// [`GoalBlend::samples_for`] points, by the model file's rule, and the lead stops at the
     /// final point, as in batch. With a command tail of H samples ([`Stepper::tail`]) that end
     /// is H points later: keep stepping (past the end, with the final point repeated) until
-    /// T + H − 1 commands have been sent after the first, as batch returns T + H. Call it before the blend would start: a stream that has
-    /// already computed a command the end changes refuses it ([`StepFault::End`]), and so it
-    /// does a `t_len` below 2 or a `decel_s` that is not finite and ≥ 0. Allocates nothing.
+    /// T + H − 1 commands have been sent after the first, as batch returns T + H. Call it
+    /// before the blend would start: a stream that has already computed a command the end
+    /// changes refuses it ([`StepFault::End`]), and so it does a `t_len` below 2 or a `decel_s`
+    /// that is not finite and ≥ 0. Allocates nothing.
     pub fn set_end(&mut self, t_len: usize, decel_s: f64) -> Result<(), StepFault> {
         if t_len < 2 {
             return Err(StepFault::End {
