@@ -7,9 +7,10 @@ use traj::Trajectory;
 
 /// One executed trajectory, sampled at the command rate (20 Hz for Baxter).
 ///
-/// `desired` and `command` have the same length T. `achieved` starts at the same instant and
-/// runs on past the desired end while the arm settles, so it has at least T samples; its first
-/// T rows are aligned with `desired`.
+/// `desired` has T samples; `command` as many, or more by a command tail
+/// ([`crate::GoalBlend::tail_s`]: learned commands that go on past the desired end). `achieved`
+/// starts at the same instant and runs on past the desired end while the arm settles, so it has
+/// at least as many samples as `command`; its first T rows are aligned with `desired`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Recording {
     /// What the arm was asked to do: θd, θ̇d, θ̈d.
