@@ -7,7 +7,7 @@
 //!   [`Net`] alike;
 //! - [`Net`] + [`Workspace`] ([`net`]): the allocation-free forward pass, one window per
 //!   [`Net::step`] for streaming or a whole trajectory with [`Net::run`];
-//! - [`feedforward()`] ([`feedforward`]): desired trajectory → commands, with the model's
+//! - [`feedforward()`] ([`mod@feedforward`]): desired trajectory → commands, with the model's
 //!   correction lead ([`advance_correction`]), the Savitzky–Golay filter, the goal blend, the
 //!   matching acceleration ([`match_acceleration`]) and the joint limits;
 //! - [`payload`]: the payload head, a linear correction fitted to logs for a payload the

@@ -6,7 +6,7 @@
 //! inside a FIN-DWH is stored alongside under the `fin.` prefix (`fin.net.0.weight`, …).
 //!
 //! Metadata (format version 3): the one `foresight` entry (see `record::tensors`) holds the
-//! JSON object [`Header`]: `format` = `foresight-model`, `version`, `architecture`, `kind`
+//! JSON object `Header`: `format` = `foresight-model`, `version`, `architecture`, `kind`
 //! (`inverse`: outputs are commands; `forward`: outputs are predicted arm states), `robot`
 //! (name, per-joint limits: position (rad; `null` = unbounded), velocity (rad/s), effort
 //! (N m), acceleration (rad/s², where known), `goal_blend` ([`GoalBlend`]) when it is not

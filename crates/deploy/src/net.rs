@@ -12,10 +12,10 @@
 //! window per tick. [`Net::run`] is reset + the same computation over
 //! the whole sequence.
 //!
-//! Speed: [`Net::run`] takes the windows [`BLOCK`] at a time. The layers without state (the
+//! Speed: [`Net::run`] takes the windows `BLOCK` (32) at a time. The layers without state (the
 //! MLPs, FIN-DWH's FIN, the DWH static blocks) then run as matrix-matrix products over the
-//! block, each weight loaded once for [`ROWS`] windows while it sits in L1 cache, and each LTI
-//! block runs its recursion through the whole block with [`CHAINS`] independent filters
+//! block, each weight loaded once for `ROWS` windows while it sits in L1 cache, and each LTI
+//! block runs its recursion through the whole block with `CHAINS` independent filters
 //! interleaved in registers. Only the LTI recursion is sequential in time. Every output is the
 //! same f32 expression summed in the same order whatever the block size, so a whole run and
 //! one [`Net::step`] per window agree bit for bit (tested).
@@ -470,7 +470,7 @@ struct BranchWs {
     g2_out: Vec<f32>,
 }
 
-/// Buffers and state for one stream of inference through a [`Net`], each buffer [`BLOCK`]
+/// Buffers and state for one stream of inference through a [`Net`], each buffer `BLOCK`
 /// windows deep.
 #[derive(Clone, Debug)]
 pub struct Workspace {
@@ -845,7 +845,7 @@ impl Net {
     }
 
     /// A whole sequence from rest: `windows` (T × [`Net::window_len`], row-major) → `out` (T × 2N), the same
-    /// numbers as [`Net::reset`] and one [`Net::step`] per window, computed [`BLOCK`] windows
+    /// numbers as [`Net::reset`] and one [`Net::step`] per window, computed `BLOCK` windows
     /// at a time.
     pub fn run(
         &self,

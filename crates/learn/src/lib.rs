@@ -8,7 +8,7 @@
 //!   beside the dynoNet names the model file keeps, for a 15-line layer;
 //! - [`data`], [`batch`]: windows, hindsight relabelling, the split, minibatches;
 //! - [`config`]: the training options; [`init`]: seeded initial weights;
-//! - [`train`]: Adam with L2, early stopping, checkpoints ([`checkpoint`]), resume, and
+//! - [`mod@train`]: Adam with L2, early stopping, checkpoints ([`checkpoint`]), resume, and
 //!   fine-tuning a trained model on new data ([`finetune`]);
 //! - [`payload`]: fitting a payload head (`deploy::payload`) to logs recorded with a payload
 //!   ([`fit_payload_head`]), least squares rather than training, and refining it from runs of

@@ -1,6 +1,6 @@
 //! Baxter's joint trajectory action server interpolation (`bezier.py`, SDK 1.1+).
 //!
-//! The server receives command points (here 20 Hz, rows of a [`Trajectory`]) and streams
+//! The server receives command points (here 20 Hz, rows of a [`crate::Trajectory`]) and streams
 //! interpolated points to the joint controllers at its own rate (100 Hz on Baxter; the plant
 //! may sample at 1 kHz or more). The interpolation, as `bezier.py` does it:
 //! - every supplied channel (positions always; velocities, accelerations only when the goal

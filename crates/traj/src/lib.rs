@@ -1,7 +1,7 @@
 //! Trajectories: the joint-space [`Trajectory`] type that crosses every later stage, and the
 //! signal tools around it.
 //!
-//! - [`savgol`]: zero-phase Savitzky–Golay smoothing (scipy `mode='interp'` edges), used on
+//! - [`mod@savgol`]: zero-phase Savitzky–Golay smoothing (scipy `mode='interp'` edges), used on
 //!   feed-forward commands before they are sent;
 //! - [`spline`]: cubic splines with scipy `CubicSpline` semantics; [`spline_derivative`] gives
 //!   θ̈a from the recorded θ̇a;

@@ -5,8 +5,8 @@
 //! The update is a P-type ILC with phase lead and a zero-phase Q-filter (Bristow, Tharayil &
 //! Alleyne, IEEE CSM 2006): after execution k with joint position error
 //! e_k(t) = θd(t) − θa,k(t) (first T achieved rows) and velocity error ė_k,
-//! - u_{k+1}.pos(t) = u_k.pos(t) + γ_p Q[e_k](t + λ),
-//! - u_{k+1}.vel(t) = u_k.vel(t) + γ_v Q[ė_k](t + λ),
+//! - u_{k+1}.pos(t) = u_k.pos(t) + γ_p Q\[e_k\](t + λ),
+//! - u_{k+1}.vel(t) = u_k.vel(t) + γ_v Q\[ė_k\](t + λ),
 //!
 //! with the lead λ in samples, at most 30 iterations and a 15-sample Q-filter. Two laws run on
 //! every motion, each from the desired trajectory, and the better command over both is kept,

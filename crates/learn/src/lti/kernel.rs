@@ -27,7 +27,7 @@ use std::thread::LocalKey;
 
 /// The floating-point types the kernels run in (f32 for training, f64 for reference checks).
 pub trait Real: Copy + Default + AddAssign + SubAssign + Mul<Output = Self> + 'static {
-    /// This thread's pool of scratch buffers (see [`take`]).
+    /// This thread's pool of scratch buffers (see `take`).
     fn pool() -> &'static LocalKey<RefCell<Vec<Vec<Self>>>>;
 }
 
