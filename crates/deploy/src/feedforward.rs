@@ -304,11 +304,11 @@ pub fn clamp(cmd: &mut Trajectory, limits: &[JointLimit]) -> Result<ClampReport,
     Ok(report)
 }
 
-/// `desired` with the model's command tail: held [`GoalBlend::tail_samples`] past its end
+/// `desired` with the model's command tail: held [`Net::tail`] samples past its end
 /// (repeating its final point), the trajectory feed-forward computes commands for. Itself
 /// when the model has no tail.
 pub fn extended(net: &Net, desired: &Trajectory) -> Trajectory {
-    desired.held(net.goal_blend().tail_samples(net.dt()))
+    desired.held(net.tail())
 }
 
 /// The network's commands for `desired` with steps 1–3 of the module docs (lead, filter, goal
@@ -317,7 +317,11 @@ pub fn extended(net: &Net, desired: &Trajectory) -> Trajectory {
 /// when it is fitted. The acceleration column is still θ̈d.
 pub fn corrected(net: &Net, desired: &Trajectory) -> Result<(Trajectory, usize), DeployError> {
     check_desired(net, desired)?;
-    let desired = &extended(net, desired);
+    correct(net, &extended(net, desired))
+}
+
+/// [`corrected`] for a trajectory already [`extended`].
+fn correct(net: &Net, desired: &Trajectory) -> Result<(Trajectory, usize), DeployError> {
     let mut cmd = commands_raw(net, &mut net.workspace(), desired)?;
     advance_correction(&mut cmd, desired, net.lead_s() / net.dt());
     let w = filter_window(cmd.len());
@@ -335,7 +339,7 @@ pub fn corrected(net: &Net, desired: &Trajectory) -> Result<(Trajectory, usize),
 /// correction, goal blend ([`corrected`]), the matching acceleration ([`match_acceleration`]),
 /// the payload head if the model has one ([`crate::payload`]), then the limit
 /// check ([`clamp`]). T + H of them for T desired points and the model's command tail of H
-/// samples ([`GoalBlend::tail_samples`], 0 unless its rule has one). Wild
+/// samples ([`Net::tail`], 0 unless its rule has one). Wild
 /// inputs can overflow inside the filter (a sum of values near f64::MAX); such a command is an
 /// error, never an output.
 pub fn feedforward(
@@ -344,8 +348,9 @@ pub fn feedforward(
     limits: &[JointLimit],
 ) -> Result<(Trajectory, ClampReport), DeployError> {
     check_limit_count(limits, desired.dof())?;
-    let (mut cmd, w) = corrected(net, desired)?;
+    check_desired(net, desired)?;
     let desired = &extended(net, desired);
+    let (mut cmd, w) = correct(net, desired)?;
     match_acceleration(&mut cmd, desired);
     if let Some(head) = net.payload_head() {
         head.apply(&mut cmd, desired, net.goal_blend())?;

@@ -602,6 +602,12 @@ impl Net {
         &self.goal_blend
     }
 
+    /// Samples of the model's command tail, H ([`GoalBlend::tail_samples`] at the model's dt):
+    /// feed-forward gives T + H commands for T desired points.
+    pub fn tail(&self) -> usize {
+        self.goal_blend.tail_samples(self.dt)
+    }
+
     /// How far feed-forward advances the correction (s; the model file's `lead_s`).
     pub fn lead_s(&self) -> f64 {
         self.lead_s

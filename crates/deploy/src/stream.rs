@@ -300,10 +300,10 @@ impl Stepper {
         self.delay
     }
 
-    /// Samples of the model's command tail, H ([`GoalBlend::tail_samples`]): a trajectory of T
-    /// points with its end set gets T + H commands.
+    /// Samples of the model's command tail, H ([`Net::tail`]): a trajectory of T points with
+    /// its end set gets T + H commands.
     pub fn tail(&self) -> usize {
-        self.net.goal_blend().tail_samples(self.net.dt())
+        self.net.tail()
     }
 
     /// Values in one command (3N: positions, velocities, accelerations).
@@ -347,11 +347,10 @@ impl Stepper {
         // With a command tail of H samples the stream runs on the trajectory held H points
         // past its end, as batch does: T + H points, whose final deceleration (the hold keeps
         // the final speed) lasts H samples longer.
-        let rule = self.net.goal_blend();
-        let tail = rule.tail_samples(self.net.dt());
+        let tail = self.net.tail();
         let t_len = t_len + tail;
         let decel_s = decel_s + tail as f64 * self.net.dt();
-        let blend = rule.samples_for(decel_s, self.net.dt(), t_len);
+        let blend = (self.net.goal_blend()).samples_for(decel_s, self.net.dt(), t_len);
         // Commands computed so far are for the points up to tick + 1 (none before a step).
         if self.tick > 0 {
             let last = self.tick + 1;

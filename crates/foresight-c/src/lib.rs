@@ -323,7 +323,7 @@ pub unsafe extern "C" fn fs_model_dt(model: *const FsModel) -> f64 {
 #[no_mangle]
 pub unsafe extern "C" fn fs_model_tail(model: *const FsModel) -> usize {
     // SAFETY: the contract.
-    unsafe { model.as_ref() }.map_or(0, |m| m.net.goal_blend().tail_samples(m.file.dt))
+    unsafe { model.as_ref() }.map_or(0, |m| m.net.tail())
 }
 
 /// Writes the limits of joint `joint` recorded in the model file into `*out`.
@@ -405,11 +405,7 @@ pub unsafe extern "C" fn fs_feedforward(
                 slice(acc, len, "acc")?,
             )
         };
-        let tail = if raw {
-            0
-        } else {
-            m.net.goal_blend().tail_samples(m.file.dt)
-        };
+        let tail = if raw { 0 } else { m.net.tail() };
         let out = samples
             .checked_add(tail)
             .and_then(|t| t.checked_mul(n))
